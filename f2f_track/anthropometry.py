@@ -1,0 +1,90 @@
+"""Torso proportions from the ANSUR II survey, and body shapes built from them.
+
+The statistics in ``data/anthropometry.json`` are derived by ``scripts/derive_anthropometry.py``
+from the ANSUR II public data (Gordon et al. 2014, NATICK/TR-15/007). Segment lengths, metres:
+shoulder width (biacromial), hip width (bicristal), torso length (neck base to hip level), head
+height (neck base to eye level) and shoulder rise (acromion above the neck base).
+
+ANSUR measures no front-to-back offsets between these landmarks; :func:`shape_from_segments`
+uses the fixed offsets below (assumptions, not survey data).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+import numpy as np
+
+from f2f_track.body import body_frame, invert_transform, transform_points
+
+__all__ = ["SEGMENTS", "SegmentStats", "segment_stats", "shape_from_segments", "mean_shape", "citation"]
+
+SEGMENTS = ("shoulder_width_m", "hip_width_m", "torso_length_m", "head_height_m", "shoulder_rise_m")
+#: Assumed offsets along the chest normal relative to the neck base (+ = forward), metres.
+NOSE_FORWARD_M = 0.06
+SHOULDER_BACK_M = 0.05
+HIP_BACK_M = 0.04
+
+
+@dataclass(frozen=True)
+class SegmentStats:
+    """Mean (5,) and covariance (5, 5) of :data:`SEGMENTS` for one group, metres."""
+
+    group: str
+    n: int
+    mean: np.ndarray
+    cov: np.ndarray
+    ratio_mean: np.ndarray
+    ratio_std: np.ndarray
+
+    def sample(self, rng: np.random.Generator, n: int | None = None) -> np.ndarray:
+        """Draw segment vectors from a Gaussian with the survey's mean and covariance."""
+        return rng.multivariate_normal(self.mean, self.cov, size=n)
+
+
+@cache
+def _doc() -> dict:
+    return json.loads(resources.files("f2f_track").joinpath("data/anthropometry.json").read_text())
+
+
+def citation() -> str:
+    return _doc()["source"]
+
+
+@cache
+def segment_stats(group: str = "pooled") -> SegmentStats:
+    """Statistics of ``"female"``, ``"male"`` or ``"pooled"``."""
+    doc = _doc()
+    if group not in ("female", "male", "pooled"):
+        raise ValueError(f"group must be 'female', 'male' or 'pooled', got {group!r}")
+    g = doc[group]
+    return SegmentStats(
+        group, g["n"], np.array(g["segments"]["mean"]), np.array(g["segments"]["cov"]),
+        np.array(g["ratios_to_torso_length"]["mean"]), np.array(g["ratios_to_torso_length"]["std"]),
+    )  # fmt: skip
+
+
+def shape_from_segments(segments) -> np.ndarray:
+    """The six keypoints (6, 3) in their own body frame, metres, from a segment vector (5,).
+
+    The result's body frame (:func:`f2f_track.body.body_frame`) is the identity.
+    """
+    sw, hw, torso, head, rise = np.asarray(segments, dtype=np.float64)
+    # anatomical frame: x to the diver's right, y down, z out of the chest; origin at the neck base
+    P = np.array([
+        [0.0, -head, NOSE_FORWARD_M],
+        [0.0, 0.0, 0.0],
+        [-sw / 2, -rise, -SHOULDER_BACK_M],
+        [sw / 2, -rise, -SHOULDER_BACK_M],
+        [-hw / 2, torso, -HIP_BACK_M],
+        [hw / 2, torso, -HIP_BACK_M],
+    ])  # fmt: skip
+    return transform_points(invert_transform(body_frame(P)), P)
+
+
+def mean_shape(group: str = "pooled") -> np.ndarray:
+    """:func:`shape_from_segments` of the group's mean segments."""
+    return shape_from_segments(segment_stats(group).mean)
