@@ -1,0 +1,33 @@
+"""f2f_track: bring an underwater robot face to face with a scuba diver.
+
+Conventions (frames, units, keypoint order, pixel spaces, covariance order): docs/conventions.md.
+"""
+
+from f2f_track.camera import Camera
+from f2f_track.errors import CalibrationError, F2FError, KeypointError, LogFormatError
+from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
+from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
+from f2f_track.per_frame import per_frame_setpoint
+from f2f_track.rig import StereoRig
+from f2f_track.stereo import PointStatus, StereoPoints, triangulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "KEYPOINTS",
+    "COCO17_MAP",
+    "COVARIANCE_ORDER",
+    "STATUSES",
+    "BodypartMap",
+    "Camera",
+    "StereoRig",
+    "Estimate",
+    "PointStatus",
+    "StereoPoints",
+    "triangulate",
+    "per_frame_setpoint",
+    "F2FError",
+    "CalibrationError",
+    "KeypointError",
+    "LogFormatError",
+]

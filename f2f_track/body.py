@@ -1,0 +1,169 @@
+"""The diver's body frame (the seed paper's), its anti-aligned pose and the image setpoint.
+
+Body frame (docs/conventions.md): z is the *alignment vector*, the normalised mean of
+``(ls - lh) x (n - lh)`` and ``(n - rh) x (rs - rh)`` (n = neck), normal to the torso, out of the
+chest; y points from the centroid of the six keypoints toward the hip midpoint, made orthogonal
+to z (z is kept exact); x = y x z (toward the diver's right); origin = the centroid.
+
+Facing the camera means ``z_body . z_cam = -1, x_body . x_cam = -1, y_body . y_cam = 1``, i.e.
+the rotation part of ``body2cam`` is Ry(pi) = diag(-1, 1, -1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from f2f_track.errors import KeypointError
+from f2f_track.keypoints import LEFT_HIP, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
+
+__all__ = [
+    "FACING_ROTATION",
+    "alignment_vector",
+    "body_frame",
+    "anti_alignment",
+    "anti_alignment_kabsch",
+    "kabsch",
+    "facing_body2cam",
+    "check_standoff",
+    "transform_points",
+    "invert_transform",
+]
+
+#: Rotation part of ``body2cam`` for a body that faces the camera upright: Ry(pi).
+FACING_ROTATION = np.diag([-1.0, 1.0, -1.0])
+FACING_ROTATION.setflags(write=False)
+_DEGENERATE = 1e-9  # m^2 (cross products) and m (hip offset): below this the frame is undefined
+
+
+def _points(P) -> np.ndarray:
+    P = np.asarray(P, dtype=np.float64)
+    if P.shape != (N_KEYPOINTS, 3):
+        raise KeypointError(f"expected six 3-D keypoints of shape (6, 3), got {P.shape}")
+    bad = np.argwhere(~np.isfinite(P))
+    if bad.size:
+        raise KeypointError(f"keypoint {bad[0][0]} is not finite: {P[bad[0][0]].tolist()}")
+    return P
+
+
+def alignment_vector(P) -> np.ndarray:
+    """Unit torso normal out of the chest, shape (3,), in the frame of ``P`` (6, 3).
+
+    Raises
+    ------
+    KeypointError
+        Non-finite points, or a degenerate torso (the two cross products cancel).
+    """
+    P = _points(P)
+    ls, rs, lh, rh, n = P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP], P[NECK]
+    m = 0.5 * (np.cross(ls - lh, n - lh) + np.cross(n - rh, rs - rh))
+    norm = np.linalg.norm(m)
+    if norm < _DEGENERATE:
+        raise KeypointError(f"degenerate torso: the cross products cancel (|mean| = {norm:.3g} m^2)")
+    return m / norm
+
+
+def body_frame(P) -> np.ndarray:
+    """The body frame of six keypoints ``P`` (6, 3), as a 4x4 ``body2X`` (X = the frame of P).
+
+    Raises
+    ------
+    KeypointError
+        Non-finite points or a degenerate configuration (hip direction parallel to z).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> P = np.array([[0, -.7, .1], [0, -.5, 0], [-.2, -.45, 0], [.2, -.45, 0],
+    ...               [-.15, .05, 0], [.15, .05, 0]], float)  # chest toward +z, head up (-y)
+    >>> np.round(body_frame(P)[:3, :3], 6).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    P = _points(P)
+    z = alignment_vector(P)
+    origin = P.mean(axis=0)
+    y = 0.5 * (P[LEFT_HIP] + P[RIGHT_HIP]) - origin
+    y -= (y @ z) * z
+    norm = np.linalg.norm(y)
+    if norm < _DEGENERATE:
+        raise KeypointError("degenerate torso: the hip midpoint lies on the alignment vector through the centroid")
+    y /= norm
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = np.cross(y, z), y, z, origin
+    return T
+
+
+def kabsch(A, B) -> np.ndarray:
+    """Rotation R minimising ``sum_i |R a_i - b_i|^2`` (rows of A, B: (N, 3), already centred)."""
+    H = np.asarray(A, dtype=np.float64).T @ np.asarray(B, dtype=np.float64)
+    U, _, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(Vt.T @ U.T))
+    return Vt.T @ np.diag([1.0, 1.0, d]) @ U.T
+
+
+def anti_alignment_kabsch(R_body2cam) -> np.ndarray:
+    """The paper's way: Kabsch of the body axes onto the camera axes, then Ry(pi).
+
+    Returns the camera-frame rotation that turns the observed body (about its origin) to face the
+    camera: ``R_anti @ R_body2cam == FACING_ROTATION``.
+    """
+    axes_cam = np.asarray(R_body2cam, dtype=np.float64).T  # rows: x_b, y_b, z_b in camera frame
+    return FACING_ROTATION @ kabsch(axes_cam, np.eye(3))
+
+
+def anti_alignment(R_body2cam) -> np.ndarray:
+    """Closed form of :func:`anti_alignment_kabsch`: ``Ry(pi) R_body2cam^T``."""
+    return FACING_ROTATION @ np.asarray(R_body2cam, dtype=np.float64).T
+
+
+def facing_body2cam(P_body, standoff_m: float, anchor: str = "centroid") -> np.ndarray:
+    """``body2cam`` of the body placed facing the camera at ``standoff_m`` on the optical axis.
+
+    Parameters
+    ----------
+    P_body : array_like, shape (6, 3)
+        The keypoints in the body frame, metres.
+    standoff_m : float
+        Distance along the optical axis of the anchor point, metres.
+    anchor : {"centroid", "nose_bridge"}
+        Which point sits on the optical axis: the body-frame origin (the keypoints' centroid) or
+        the nose bridge.
+
+    Raises
+    ------
+    ValueError
+        Non-positive or non-finite standoff, unknown anchor, or a standoff that puts a keypoint
+        at or behind the camera.
+    """
+    P_body = _points(P_body)
+    check_standoff(standoff_m)
+    if anchor not in ("centroid", "nose_bridge"):
+        raise ValueError(f"anchor must be 'centroid' or 'nose_bridge', got {anchor!r}")
+    T = np.eye(4)
+    T[:3, :3] = FACING_ROTATION
+    offset = FACING_ROTATION @ P_body[NOSE_BRIDGE] if anchor == "nose_bridge" else np.zeros(3)
+    T[:3, 3] = np.array([0.0, 0.0, standoff_m]) - offset
+    if (transform_points(T, P_body)[:, 2] <= 0.0).any():
+        raise ValueError(f"standoff_m = {standoff_m} m puts keypoints at or behind the camera")
+    return T
+
+
+def check_standoff(standoff_m: float) -> float:
+    """Return ``standoff_m`` as float; ValueError unless it is a positive, finite distance."""
+    if not (np.isfinite(standoff_m) and standoff_m > 0):
+        raise ValueError(f"standoff_m must be a positive distance in metres, got {standoff_m}")
+    return float(standoff_m)
+
+
+def transform_points(T, P) -> np.ndarray:
+    """Apply a 4x4 transform to points (N, 3)."""
+    T = np.asarray(T, dtype=np.float64)
+    return np.asarray(P, dtype=np.float64) @ T[:3, :3].T + T[:3, 3]
+
+
+def invert_transform(T) -> np.ndarray:
+    """Inverse of a 4x4 rigid transform."""
+    T = np.asarray(T, dtype=np.float64)
+    out = np.eye(4)
+    out[:3, :3] = T[:3, :3].T
+    out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return out

@@ -1,0 +1,69 @@
+"""What every method returns per frame: the :class:`Estimate`.
+
+Frames, units and orders: docs/conventions.md. All arrays are read-only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+__all__ = ["Estimate", "STATUSES", "COVARIANCE_ORDER"]
+
+#: Values of :attr:`Estimate.status`.
+STATUSES = ("initializing", "tracking", "coasting", "lost")
+#: Tangent order of :attr:`Estimate.covariance`: GTSAM's Pose3, rotation first (radians), then
+#: translation (metres), both about the body frame (right perturbation ``body2cam * Exp(xi)``).
+COVARIANCE_ORDER = ("rot_x", "rot_y", "rot_z", "t_x", "t_y", "t_z")
+
+
+@dataclass(frozen=True, eq=False)
+class Estimate:
+    """One frame's estimate of the diver and the image setpoint.
+
+    Attributes
+    ----------
+    t_s : float
+        Timestamp of the frame, seconds.
+    status : str
+        One of :data:`STATUSES`.
+    body2cam : ndarray, shape (4, 4)
+        Body frame into the left camera's optical frame (metres).
+    shape_body : ndarray, shape (6, 3)
+        The six keypoints in the body frame, metres (the body shape the setpoint keeps).
+    setpoint_px : ndarray, shape (6, 2)
+        Desired keypoint positions s* in raw (distorted) left-image pixels.
+    setpoint_norm : ndarray, shape (6, 2)
+        The same in normalised left-camera coordinates (x = X/Z, y = Y/Z).
+    setpoint_depth_m : ndarray, shape (6,)
+        Depths Z* of the keypoints at the setpoint, metres.
+    features_px : ndarray, shape (6, 2)
+        Current keypoint positions s in raw left-image pixels (predicted where not observed).
+    depth_m : ndarray, shape (6,)
+        Current keypoint depths Z along the left optical axis, metres.
+    covariance : ndarray, shape (6, 6), or None
+        Covariance of ``body2cam`` in :data:`COVARIANCE_ORDER`; None where the method has none.
+    """
+
+    t_s: float
+    status: str
+    body2cam: np.ndarray
+    shape_body: np.ndarray
+    setpoint_px: np.ndarray
+    setpoint_norm: np.ndarray
+    setpoint_depth_m: np.ndarray
+    features_px: np.ndarray
+    depth_m: np.ndarray
+    covariance: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.status not in STATUSES:
+            raise ValueError(f"status must be one of {STATUSES}, got {self.status!r}")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                value = np.array(value, dtype=np.float64)
+                value.setflags(write=False)
+                object.__setattr__(self, f.name, value)
+        object.__setattr__(self, "t_s", float(self.t_s))

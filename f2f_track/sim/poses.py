@@ -1,0 +1,43 @@
+"""The canonical diver poses relative to the camera, as ``body2cam`` rotations.
+
+Columns are the body axes in the left camera frame (x right, y down, z forward); body x points
+to the diver's right, y from the chest centroid toward the hips, z out of the chest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CANONICAL_POSES", "canonical_body2cam"]
+
+
+def _axes(x, y, z) -> np.ndarray:
+    R = np.column_stack([x, y, z]).astype(np.float64)
+    R.setflags(write=False)
+    return R
+
+
+#: name -> rotation of ``body2cam``.
+CANONICAL_POSES: dict[str, np.ndarray] = {
+    # upright: head up (body y = +y_cam)
+    "upright_facing": _axes((-1, 0, 0), (0, 1, 0), (0, 0, -1)),
+    "upright_away": _axes((1, 0, 0), (0, 1, 0), (0, 0, 1)),
+    # inverted: head down
+    "inverted_facing": _axes((1, 0, 0), (0, -1, 0), (0, 0, -1)),
+    "inverted_away": _axes((-1, 0, 0), (0, -1, 0), (0, 0, 1)),
+    # prone: horizontal, chest down; facing = head toward the camera
+    "prone_facing": _axes((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+    "prone_away": _axes((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+    # side-on: upright, chest toward +x_cam (the diver's left side toward the camera)
+    "side_on": _axes((0, 0, -1), (0, 1, 0), (1, 0, 0)),
+}
+
+
+def canonical_body2cam(name: str, distance_m: float) -> np.ndarray:
+    """4x4 ``body2cam`` of a canonical pose with the body origin on the optical axis."""
+    if name not in CANONICAL_POSES:
+        raise ValueError(f"unknown pose {name!r}; expected one of {tuple(CANONICAL_POSES)}")
+    T = np.eye(4)
+    T[:3, :3] = CANONICAL_POSES[name]
+    T[2, 3] = distance_m
+    return T

@@ -1,0 +1,150 @@
+"""Stereo keypoint observations: checks, rectification and triangulation.
+
+Input detections are raw (distorted) pixels of each view (see :mod:`f2f_track.keypoints`).
+Points are triangulated in the rectified pair, then rotated back into the left (unrectified)
+camera's optical frame, metres. Each keypoint gets a :class:`PointStatus`; a point that is
+not ``OK`` has NaN coordinates, so a caller that ignores the flags fails loudly instead of
+computing with it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections, detected_mask
+from f2f_track.rig import StereoRig
+
+__all__ = ["PointStatus", "StereoPoints", "triangulate", "MAX_EPIPOLAR_PX", "DEPTH_RANGE_M"]
+
+#: Largest vertical disagreement (rectified pixels) of one keypoint between the two views. It
+#: catches mismatched or swapped keypoints, not detector noise: at 10 px per-axis noise the
+#: difference has a 14 px standard deviation.
+MAX_EPIPOLAR_PX = 40.0
+#: Depths (left camera z, metres) outside this range are rejected.
+DEPTH_RANGE_M = (0.2, 30.0)
+
+
+class PointStatus(IntEnum):
+    """Why a keypoint could or could not be triangulated (the first failing check)."""
+
+    OK = 0
+    MISSING = 1  #: NaN in either view
+    BELOW_PCUTOFF = 2  #: likelihood below the cut-off in either view
+    OUTSIDE_IMAGE = 3  #: pixel outside the image in either view
+    NON_POSITIVE_DISPARITY = 4  #: rectified u_left - u_right <= 0: at or beyond infinity
+    EPIPOLAR = 5  #: |v_left - v_right| (rectified) above the threshold
+    DEPTH_RANGE = 6  #: depth outside the allowed range
+
+
+@dataclass(frozen=True)
+class StereoPoints:
+    """Per-keypoint triangulation of one stereo frame, arrays in :data:`KEYPOINTS` order.
+
+    Attributes
+    ----------
+    P_cam : ndarray, shape (6, 3)
+        Points in the left camera's optical frame, metres; NaN where ``status != OK``.
+    status : ndarray of int, shape (6,)
+        :class:`PointStatus` values.
+    left_ok, right_ok : ndarray of bool, shape (6,)
+        Detected, above the cut-off and inside the image in that view (usable monocularly).
+    uv_rect_left, uv_rect_right : ndarray, shape (6, 2)
+        Rectified pixels; NaN where the view is not usable.
+    disparity_px, epipolar_px : ndarray, shape (6,)
+        Rectified ``u_L - u_R`` and ``v_L - v_R``; NaN where either view is unusable.
+    """
+
+    P_cam: np.ndarray
+    status: np.ndarray
+    left_ok: np.ndarray
+    right_ok: np.ndarray
+    uv_rect_left: np.ndarray
+    uv_rect_right: np.ndarray
+    disparity_px: np.ndarray
+    epipolar_px: np.ndarray
+
+    @property
+    def valid(self) -> np.ndarray:
+        """Boolean (6,): triangulated."""
+        return self.status == PointStatus.OK
+
+    def reasons(self) -> list[str]:
+        """One ``"keypoint: REASON"`` string per keypoint that is not OK."""
+        return [f"{KEYPOINTS[i]}: {PointStatus(s).name}" for i, s in enumerate(self.status) if s != PointStatus.OK]
+
+
+def _view_status(det: np.ndarray, cam, pcutoff: float) -> np.ndarray:
+    status = np.full(N_KEYPOINTS, PointStatus.OK, dtype=np.int64)
+    missing = np.isnan(det).any(axis=1)
+    status[~detected_mask(det, pcutoff)] = PointStatus.BELOW_PCUTOFF
+    status[missing] = PointStatus.MISSING
+    inside = np.zeros(N_KEYPOINTS, dtype=bool)
+    inside[~missing] = cam.in_image(det[~missing, :2])
+    status[(status == PointStatus.OK) & ~inside] = PointStatus.OUTSIDE_IMAGE
+    return status
+
+
+def _rectify(cam, det, ok, R, P) -> np.ndarray:
+    out = np.full((N_KEYPOINTS, 2), np.nan)
+    if ok.any():
+        out[ok] = cam.undistort(det[ok, :2], R=R, P=P)
+    return out
+
+
+def triangulate(
+    rig: StereoRig,
+    left,
+    right,
+    pcutoff: float = 0.05,
+    max_epipolar_px: float = MAX_EPIPOLAR_PX,
+    depth_range_m: tuple[float, float] = DEPTH_RANGE_M,
+) -> StereoPoints:
+    """Triangulate the six keypoints of one stereo frame.
+
+    Parameters
+    ----------
+    rig : StereoRig
+    left, right : array_like, shape (6, 3)
+        ``(u_px, v_px, likelihood)`` in raw pixels of each view; NaN rows are not detected.
+    pcutoff : float
+        Likelihoods below this count as not detected (DeepLabCut's cut-off; the paper used 0.05).
+    max_epipolar_px : float
+        Largest ``|v_L - v_R|`` in rectified pixels.
+    depth_range_m : (float, float)
+        Accepted range of depths along the left optical axis, metres.
+
+    Returns
+    -------
+    StereoPoints
+
+    Raises
+    ------
+    KeypointError
+        Wrong shape, inf, or likelihood outside [0, 1] (see :func:`check_detections`).
+    """
+    L, Rd = check_detections(left, "left"), check_detections(right, "right")
+    sL, sR = _view_status(L, rig.left, pcutoff), _view_status(Rd, rig.right, pcutoff)
+    rect = rig.rectification
+    uvL = _rectify(rig.left, L, sL == PointStatus.OK, rect.R1, rect.P1)
+    uvR = _rectify(rig.right, Rd, sR == PointStatus.OK, rect.R2, rect.P2)
+    status = np.maximum(sL, sR)
+    both = status == PointStatus.OK
+    disparity = uvL[:, 0] - uvR[:, 0]
+    epipolar = uvL[:, 1] - uvR[:, 1]
+    status[both & ~(disparity > 0)] = PointStatus.NON_POSITIVE_DISPARITY
+    status[(status == PointStatus.OK) & (np.abs(epipolar) > max_epipolar_px)] = PointStatus.EPIPOLAR
+    P_cam = np.full((N_KEYPOINTS, 3), np.nan)
+    ok = status == PointStatus.OK
+    if ok.any():
+        f, (cx, cy), B = rect.f_px, rect.P1[:2, 2], rect.baseline_m
+        Z = f * B / disparity[ok]
+        X_rect = np.column_stack([(uvL[ok, 0] - cx) * Z / f, (0.5 * (uvL[ok, 1] + uvR[ok, 1]) - cy) * Z / f, Z])
+        P_cam[ok] = X_rect @ rect.R1  # R1^T X_rect, row-wise
+    depth = P_cam[:, 2]
+    out_of_range = ok & ~((depth >= depth_range_m[0]) & (depth <= depth_range_m[1]))
+    status[out_of_range] = PointStatus.DEPTH_RANGE
+    P_cam[out_of_range] = np.nan
+    return StereoPoints(P_cam, status, sL == PointStatus.OK, sR == PointStatus.OK, uvL, uvR, disparity, epipolar)

@@ -1,0 +1,107 @@
+"""Body frame, anti-alignment (Kabsch vs closed form) and the setpoint.
+
+Assumptions: body x to the diver's right, y toward the hips, z out of the chest; facing the
+camera means body2cam rotation = Ry(pi) = diag(-1, 1, -1).
+"""
+
+import cv2
+import numpy as np
+import pytest
+
+from f2f_track import KeypointError
+from f2f_track.anthropometry import mean_shape
+from f2f_track.body import (
+    FACING_ROTATION,
+    alignment_vector,
+    anti_alignment,
+    anti_alignment_kabsch,
+    body_frame,
+    facing_body2cam,  # fmt: skip
+    invert_transform,
+    kabsch,
+    transform_points,
+)
+from f2f_track.setpoint import setpoint
+from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
+
+
+def _random_rotation(rng):
+    return cv2.Rodrigues(rng.normal(size=3))[0]
+
+
+def test_axes_as_defined(rng):
+    P = mean_shape() + rng.normal(0, 0.03, (6, 3))
+    T = body_frame(P)
+    x, y, z, o = T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3]
+    ls, rs, lh, rh, n = P[2], P[3], P[4], P[5], P[1]
+    m = np.cross(ls - lh, n - lh) + np.cross(n - rh, rs - rh)
+    np.testing.assert_allclose(z, m / np.linalg.norm(m), atol=1e-12)
+    np.testing.assert_allclose(o, P.mean(axis=0), atol=1e-12)
+    hip_dir = 0.5 * (lh + rh) - o
+    assert abs(y @ z) < 1e-12 and np.linalg.norm(y) == pytest.approx(1, abs=1e-12)
+    assert np.linalg.norm(np.cross(np.cross(hip_dir, z), np.cross(y, z))) < 1e-12 and y @ hip_dir > 0
+    np.testing.assert_allclose(x, np.cross(y, z), atol=1e-12)
+    assert np.linalg.det(T[:3, :3]) == pytest.approx(1, abs=1e-12)
+
+
+@pytest.mark.parametrize("pose", CANONICAL_POSES)
+def test_canonical_pose_recovered_exactly(pose):
+    T_true = canonical_body2cam(pose, 2.0)
+    T = body_frame(transform_points(T_true, mean_shape()))
+    np.testing.assert_allclose(T, T_true, atol=1e-12)
+
+
+def test_facing_diver_points_at_camera():
+    P = transform_points(canonical_body2cam("upright_facing", 2.0), mean_shape())
+    np.testing.assert_allclose(alignment_vector(P), [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(body_frame(P)[:3, :3], FACING_ROTATION, atol=1e-12)
+
+
+def test_kabsch_matches_closed_form(rng):
+    for _ in range(50):
+        R = _random_rotation(rng)
+        np.testing.assert_allclose(anti_alignment_kabsch(R), anti_alignment(R), atol=1e-12)
+        np.testing.assert_allclose(anti_alignment(R) @ R, FACING_ROTATION, atol=1e-12)
+
+
+def test_kabsch_recovers_rotation_from_points(rng):
+    R = _random_rotation(rng)
+    A = rng.normal(size=(10, 3))
+    np.testing.assert_allclose(kabsch(A, A @ R.T), R, atol=1e-12)
+
+
+def test_degenerate_torso_raises():
+    P = np.zeros((6, 3))
+    P[:, 0] = np.arange(6)  # collinear
+    with pytest.raises(KeypointError, match="degenerate"):
+        body_frame(P)
+    with pytest.raises(KeypointError, match="not finite"):
+        body_frame(np.full((6, 3), np.nan))
+
+
+@pytest.mark.parametrize("anchor", ["centroid", "nose_bridge"])
+def test_setpoint_places_anchor_on_axis(paper_rig, anchor):
+    shape = mean_shape()
+    sp = setpoint(shape, paper_rig.left, 2.0, anchor)
+    on_axis = sp.P_cam.mean(axis=0) if anchor == "centroid" else sp.P_cam[0]
+    np.testing.assert_allclose(on_axis, [0, 0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(sp.body2cam[:3, :3], FACING_ROTATION)
+    # the body keeps its own scale: pairwise distances are the shape's
+    d = lambda P: np.linalg.norm(P[:, None] - P[None], axis=2)  # noqa: E731
+    np.testing.assert_allclose(d(sp.P_cam), d(shape), atol=1e-12)
+    np.testing.assert_allclose(sp.norm, sp.P_cam[:, :2] / sp.P_cam[:, 2:], atol=1e-15)
+    np.testing.assert_allclose(paper_rig.left.undistort(sp.px), sp.norm, atol=1e-12)
+    # left shoulder appears on the image's right when the diver faces the camera
+    assert sp.px[2, 0] > sp.px[3, 0] and sp.px[0, 1] < sp.px[4, 1]
+
+
+@pytest.mark.parametrize("standoff_m", [0.0, -1.0, np.nan, 0.05])
+def test_setpoint_rejects_bad_standoff(standoff_m):
+    with pytest.raises(ValueError, match="standoff_m"):
+        facing_body2cam(mean_shape(), standoff_m)
+
+
+def test_invert_transform(rng):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = _random_rotation(rng), rng.normal(size=3)
+    np.testing.assert_allclose(invert_transform(T) @ T, np.eye(4), atol=1e-12)
