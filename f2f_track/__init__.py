@@ -6,6 +6,7 @@ Conventions (frames, units, keypoint order, pixel spaces, covariance order): doc
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError, F2FError, KeypointError, LogFormatError
 from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
+from f2f_track.ibvs import IBVSCommand, ibvs_command, ibvs_twist, interaction_matrix
 from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
 from f2f_track.per_frame import per_frame_setpoint
 from f2f_track.rig import StereoRig
@@ -26,6 +27,10 @@ __all__ = [
     "StereoPoints",
     "triangulate",
     "per_frame_setpoint",
+    "IBVSCommand",
+    "ibvs_command",
+    "ibvs_twist",
+    "interaction_matrix",
     "F2FError",
     "CalibrationError",
     "KeypointError",

@@ -1,0 +1,96 @@
+"""IBVS: interaction matrix against numerical derivatives, and a servo loop that converges.
+
+Assumptions: camera twist (v, w) in the camera frame moves a static point as dP/dt = -v - w x P.
+"""
+
+import cv2
+import numpy as np
+import pytest
+
+from f2f_track import per_frame_setpoint
+from f2f_track.anthropometry import mean_shape
+from f2f_track.body import transform_points
+from f2f_track.ibvs import ibvs_command, ibvs_twist, interaction_matrix
+from f2f_track.setpoint import setpoint
+from f2f_track.sim.frames import project_stereo
+from f2f_track.sim.poses import canonical_body2cam
+
+
+def _features(P):
+    return P[:, :2] / P[:, 2:], P[:, 2]
+
+
+def _move(P, twist, dt):
+    """Points in the camera frame after the camera moves with ``twist`` for ``dt``."""
+    R = cv2.Rodrigues(twist[3:] * dt)[0]  # camera rotation over dt
+    return (P - twist[:3] * dt) @ R  # R^T (P - t), row-wise
+
+
+def test_interaction_matrix_matches_numerical_derivative(rng):
+    P = np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(1.0, 3.0, 6)])
+    xy, Z = _features(P)
+    L = interaction_matrix(xy, Z)
+    h = 1e-6
+    for j in range(6):
+        twist = np.zeros(6)
+        twist[j] = 1.0
+        plus, minus = _features(_move(P, twist, h))[0], _features(_move(P, twist, -h))[0]
+        np.testing.assert_allclose(L[:, j], ((plus - minus) / (2 * h)).reshape(-1), atol=1e-6)
+
+
+@pytest.mark.parametrize("interaction", ["current", "desired", "mean"])
+def test_servo_loop_converges(interaction):
+    shape = mean_shape()
+    goal = transform_points(canonical_body2cam("upright_facing", 2.0), shape)
+    start = canonical_body2cam("upright_facing", 2.6)
+    start[:3, :3] = cv2.Rodrigues(np.array([0.05, 0.35, -0.05]))[0] @ start[:3, :3]
+    start[:3, 3] += (0.25, -0.1, 0)
+    P = transform_points(start, shape)
+    xy_star, Z_star = _features(goal)
+    e0 = np.linalg.norm(_features(P)[0] - xy_star)
+    for _ in range(200):
+        xy, Z = _features(P)
+        twist, error, _ = ibvs_twist(xy, Z, xy_star, Z_star, gain=0.5, interaction=interaction)
+        P = _move(P, twist, 0.1)
+    assert np.linalg.norm(_features(P)[0] - xy_star) < 1e-3 * e0
+    np.testing.assert_allclose(P, goal, atol=1e-3)  # six points fix the pose: the camera faces the diver
+
+
+def test_masked_axes_are_zero_and_the_rest_least_squares(rng):
+    P = np.column_stack([rng.uniform(-0.3, 0.3, (6, 2)), rng.uniform(1.5, 2.5, 6)])
+    xy, Z = _features(P)
+    xy_star = xy + rng.normal(0, 0.02, xy.shape)
+    dof = [True, True, True, False, True, False]  # surge, sway, heave and yaw (camera y) only
+    twist, error, L = ibvs_twist(xy, Z, xy_star, Z, gain=0.8, interaction="current", dof=dof)
+    assert twist[3] == 0 and twist[5] == 0
+    expected = np.linalg.lstsq(L[:, [0, 1, 2, 4]], -0.8 * error, rcond=None)[0]
+    np.testing.assert_allclose(twist[[0, 1, 2, 4]], expected, atol=1e-12)
+
+
+def test_command_from_estimate_is_zero_at_the_setpoint(paper_rig):
+    shape = mean_shape()
+    at_goal = transform_points(setpoint(shape, paper_rig.left, 2.0).body2cam, shape)
+    est = per_frame_setpoint(paper_rig, *project_stereo(paper_rig, at_goal), standoff_m=2.0)
+    cmd = ibvs_command(est, paper_rig.left)
+    assert cmd.error.shape == (12,) and cmd.L.shape == (12, 6)
+    np.testing.assert_allclose(cmd.twist, 0, atol=1e-9)
+    away = transform_points(canonical_body2cam("upright_facing", 3.0), shape)
+    cmd = ibvs_command(per_frame_setpoint(paper_rig, *project_stereo(paper_rig, away), standoff_m=2.0), paper_rig.left)
+    assert cmd.twist[2] > 0.05  # too far: move forward along the optical axis
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"Z": np.array([2.0, 2, 0, 2, 2, 2])}, r"features\[2\]"),
+        ({"xy": np.full((6, 2), np.nan)}, r"features\[0\]"),
+        ({"interaction": "both"}, "interaction"),
+        ({"gain": -1.0}, "gain"),
+        ({"dof": [False] * 6}, "dof"),
+        ({"xy": np.zeros((3, 2)), "Z": np.ones(3), "xy_star": np.zeros((3, 2)), "Z_star": np.ones(3)}, "too few"),
+    ],
+)
+def test_bad_input(kwargs, match):
+    args = {"xy": np.zeros((6, 2)), "Z": np.full(6, 2.0), "xy_star": np.zeros((6, 2)), "Z_star": np.full(6, 2.0)}
+    with pytest.raises(ValueError, match=match):
+        ibvs_twist(**(args | kwargs))
