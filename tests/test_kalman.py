@@ -1,0 +1,75 @@
+"""The filterpy baseline: statuses, accuracy against the per-frame method, bad frames."""
+
+import numpy as np
+import pytest
+
+from f2f_track import per_frame_setpoint
+from f2f_track.anthropometry import mean_shape
+from f2f_track.kalman import KalmanBaseline
+from f2f_track.metrics import summed_setpoint_error_px
+from f2f_track.setpoint import setpoint
+from f2f_track.sim.frames import add_pixel_noise, project_stereo, sway_sequence
+from f2f_track.sim.poses import canonical_body2cam
+
+
+@pytest.fixture(scope="module")
+def sequence():
+    return sway_sequence(mean_shape(), canonical_body2cam("upright_facing", 2.5), 12.0, 15.0)
+
+
+def _run(rig, seq, sigma_px, rng, drop=lambda t: False):
+    kb = KalmanBaseline(rig, sigma_px=sigma_px)
+    out = []
+    for t, P in zip(seq.t_s, seq.P_cam, strict=True):
+        left, right = (add_pixel_noise(d, rng, sigma_px) for d in project_stereo(rig, P))
+        if drop(t):
+            left[:] = np.nan
+        out.append((kb.update(t, left, right), per_frame_setpoint(rig, left, right)))
+    return kb, out
+
+
+def test_filtering_beats_per_frame(paper_rig, sequence, rng):
+    truth = setpoint(mean_shape(), paper_rig.left, 2.0).px
+    _, out = _run(paper_rig, sequence, 2.0, rng)
+    kf = [summed_setpoint_error_px(k.setpoint_px, truth) for (k, _), t in zip(out, sequence.t_s, strict=True) if t > 1]
+    pf = [summed_setpoint_error_px(p.setpoint_px, truth) for (_, p), t in zip(out, sequence.t_s, strict=True) if t > 1]
+    assert np.median(kf) < 0.5 * np.median(pf)
+    assert all(k.status == "tracking" for k, _ in out)
+
+
+def test_noise_free_tracks_the_truth(paper_rig, sequence, rng):
+    truth = setpoint(mean_shape(), paper_rig.left, 2.0).px
+    _, out = _run(paper_rig, sequence, 0.0, rng)
+    errs = [summed_setpoint_error_px(k.setpoint_px, truth) for k, _ in out]
+    assert max(errs) < 2.0  # the constant-velocity model lags a little behind the sway
+
+
+def test_coasting_then_lost_then_restart(paper_rig, sequence, rng):
+    kb, out = _run(paper_rig, sequence, 1.0, rng, drop=lambda t: 3.0 <= t < 6.0)
+    status = {round(t, 3): (k.status if k is not None else None) for (k, _), t in zip(out, sequence.t_s, strict=True)}
+    t = sequence.t_s
+    assert status[round(t[t >= 3.0][0], 3)] == "coasting"
+    assert "lost" in [status[round(x, 3)] for x in t[(t > 4.5) & (t < 6.0)]]
+    assert status[round(t[t >= 6.0][0], 3)] == "tracking"
+    assert status[round(t[-1], 3)] == "tracking"
+
+
+def test_bad_frames_are_rejected_and_counted(paper_rig):
+    kb = KalmanBaseline(paper_rig)
+    left, right = project_stereo(paper_rig, setpoint(mean_shape(), paper_rig.left, 2.5).P_cam)
+    assert kb.update(0.0, left, right) is not None
+    bad = left.copy()
+    bad[0, 0] = np.inf
+    assert kb.update(0.1, bad, right) is None
+    assert kb.update(0.0, left, right) is None  # repeats the last accepted timestamp
+    est = kb.update(0.2, left, right)
+    assert est is not None and est.status == "tracking" and np.isfinite(est.setpoint_px).all()
+    assert kb.gate.rejected == {"bad detections": 1, "timestamp not increasing": 1}
+
+
+def test_config_overrides_and_validation(paper_rig):
+    assert KalmanBaseline(paper_rig, standoff_m=1.5).config.standoff_m == 1.5
+    with pytest.raises(ValueError, match="standoff_m"):
+        KalmanBaseline(paper_rig, standoff_m=0.0)
+    with pytest.raises(TypeError):
+        KalmanBaseline(paper_rig, standoff=2.0)
