@@ -9,6 +9,7 @@ Same interface as the tracker: ``update(t_s, left, right) -> Estimate``.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass
 
@@ -82,7 +83,7 @@ class KalmanBaseline:
 
     def __init__(self, rig: StereoRig, config: KalmanConfig | None = None, **overrides):
         self.rig = rig
-        self.config = KalmanConfig(**({**(config.__dict__ if config else {}), **overrides}))
+        self.config = dataclasses.replace(config or KalmanConfig(), **overrides)
         check_standoff(self.config.standoff_m)
         self.gate = FrameGate()
         self.reset()
