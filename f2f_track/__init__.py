@@ -11,6 +11,7 @@ from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
 from f2f_track.per_frame import per_frame_setpoint
 from f2f_track.rig import StereoRig
 from f2f_track.stereo import PointStatus, StereoPoints, triangulate
+from f2f_track.tracker import Tracker, TrackerConfig
 
 __version__ = "0.1.0"
 
@@ -27,6 +28,8 @@ __all__ = [
     "StereoPoints",
     "triangulate",
     "per_frame_setpoint",
+    "Tracker",
+    "TrackerConfig",
     "IBVSCommand",
     "ibvs_command",
     "ibvs_twist",

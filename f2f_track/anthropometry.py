@@ -20,7 +20,17 @@ import numpy as np
 
 from f2f_track.body import body_frame, invert_transform, transform_points
 
-__all__ = ["SEGMENTS", "SegmentStats", "segment_stats", "shape_from_segments", "mean_shape", "citation"]
+__all__ = [
+    "SEGMENTS",
+    "SegmentStats",
+    "segment_stats",
+    "shape_from_segments",
+    "mean_shape",
+    "citation",
+    "RatioPrior",
+    "ratio_priors",
+    "torso_length",
+]
 
 SEGMENTS = ("shoulder_width_m", "hip_width_m", "torso_length_m", "head_height_m", "shoulder_rise_m")
 #: Assumed offsets along the chest normal relative to the neck base (+ = forward), metres.
@@ -88,3 +98,38 @@ def shape_from_segments(segments) -> np.ndarray:
 def mean_shape(group: str = "pooled") -> np.ndarray:
     """:func:`shape_from_segments` of the group's mean segments."""
     return shape_from_segments(segment_stats(group).mean)
+
+
+@dataclass(frozen=True)
+class RatioPrior:
+    """``|P[i] - P[j]| / torso ~ N(mean, std^2)``, torso = distance from the neck to the hip midpoint."""
+
+    name: str
+    i: int
+    j: int
+    mean: float
+    std: float
+
+
+def torso_length(P) -> float:
+    """Distance from the neck to the hip midpoint of keypoints ``P`` (6, 3), metres."""
+    P = np.asarray(P, dtype=np.float64)
+    return float(np.linalg.norm(P[1] - 0.5 * (P[4] + P[5])))
+
+
+@cache
+def ratio_priors(group: str = "pooled") -> tuple[RatioPrior, ...]:
+    """Shoulder width, hip width and neck-to-nose-bridge distance relative to the torso length.
+
+    Means are those of the group's mean shape (3-D distances, including the assumed
+    front-to-back offsets); spreads are the survey's standard deviations of the ratios.
+    """
+    stats = segment_stats(group)
+    P = shape_from_segments(stats.mean)
+    torso = torso_length(P)
+    sw_std, hw_std, head_std = stats.ratio_std
+    return (
+        RatioPrior("shoulder_width", 2, 3, float(np.linalg.norm(P[2] - P[3]) / torso), float(sw_std)),
+        RatioPrior("hip_width", 4, 5, float(np.linalg.norm(P[4] - P[5]) / torso), float(hw_std)),
+        RatioPrior("neck_to_nose_bridge", 0, 1, float(np.linalg.norm(P[0] - P[1]) / torso), float(head_std)),
+    )

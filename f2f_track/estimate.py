@@ -44,6 +44,9 @@ class Estimate:
         Current keypoint depths Z along the left optical axis, metres.
     covariance : ndarray, shape (6, 6), or None
         Covariance of ``body2cam`` in :data:`COVARIANCE_ORDER`; None where the method has none.
+    flags : tuple of str
+        What the method noticed in this frame, e.g. ``"swap:left:shoulders"`` (a left/right label
+        swap in the left view, corrected) or ``"outlier:right:neck"`` (a detection rejected).
     """
 
     t_s: float
@@ -56,6 +59,7 @@ class Estimate:
     features_px: np.ndarray
     depth_m: np.ndarray
     covariance: np.ndarray | None = None
+    flags: tuple[str, ...] = ()
 
     def __post_init__(self):
         if self.status not in STATUSES:

@@ -1,0 +1,74 @@
+"""Noise models built from named sigmas (the only place they are made).
+
+Pose sigmas are in GTSAM's Pose3 tangent order: rotation first (rad), then translation (m).
+"""
+
+from __future__ import annotations
+
+import gtsam
+import numpy as np
+
+__all__ = [
+    "constant_velocity",
+    "robust",
+    "stereo_px",
+    "mono_px",
+    "pose_random_walk",
+    "point_random_walk",
+    "diagonal",
+    "isotropic",
+]
+
+
+def robust(base: gtsam.noiseModel.Base, kernel: str, k: float) -> gtsam.noiseModel.Base:
+    """Wrap ``base`` in a robust kernel: ``"huber"``, ``"cauchy"`` or ``"none"``; ``k`` in sigmas."""
+    if kernel == "none":
+        return base
+    est = {"huber": gtsam.noiseModel.mEstimator.Huber, "cauchy": gtsam.noiseModel.mEstimator.Cauchy}[kernel]
+    return gtsam.noiseModel.Robust.Create(est.Create(k), base)
+
+
+def stereo_px(sigma_px: float) -> gtsam.noiseModel.Base:
+    """Stereo measurement (uL, uR, v): v is the mean of both views, so its sigma is sigma/sqrt(2)."""
+    return gtsam.noiseModel.Diagonal.Sigmas(np.array([sigma_px, sigma_px, sigma_px / np.sqrt(2.0)]))
+
+
+def mono_px(sigma_px: float) -> gtsam.noiseModel.Base:
+    return gtsam.noiseModel.Isotropic.Sigma(2, sigma_px)
+
+
+def pose_random_walk(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray) -> gtsam.noiseModel.Base:
+    """Relative-pose noise of the camera in the body frame, for body motion of the given sigmas.
+
+    The diver turns about its own origin and translates: noise ``diag(rot, rot, rot, t, t, t)``
+    in the body frame, mapped into the camera pose's tangent space by ``adjoint``
+    (``Ad(camL2model^-1)``), so a turn of the diver is not mistaken for a large translation.
+    """
+    cov_body = np.diag(np.r_[np.full(3, rot_sigma_rad**2), np.full(3, trans_sigma_m**2)])
+    cov = adjoint @ cov_body @ adjoint.T + np.eye(6) * 1e-12
+    return gtsam.noiseModel.Gaussian.Covariance(cov)
+
+
+def constant_velocity(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt: float) -> gtsam.noiseModel.Base:
+    """Noise of the constant-velocity factor: white acceleration of the diver in its body frame
+    (rotation rad/s^2, translation m/s^2, per sqrt(Hz)), integrated over ``dt`` into pose (6) and
+    velocity (6) residuals, mapped into the camera pose's tangent by ``adjoint``."""
+    S = adjoint @ np.diag(np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)]) @ adjoint.T
+    Q = np.block([[S * dt**3 / 3, S * dt**2 / 2], [S * dt**2 / 2, S * dt]]) + np.eye(12) * 1e-12
+    return gtsam.noiseModel.Gaussian.Covariance(Q)
+
+
+def point_random_walk(sigma_m: float) -> gtsam.noiseModel.Base:
+    return gtsam.noiseModel.Isotropic.Sigma(3, sigma_m)
+
+
+def covariance(cov) -> gtsam.noiseModel.Base:
+    return gtsam.noiseModel.Gaussian.Covariance(np.asarray(cov, dtype=np.float64))
+
+
+def diagonal(sigmas) -> gtsam.noiseModel.Base:
+    return gtsam.noiseModel.Diagonal.Sigmas(np.asarray(sigmas, dtype=np.float64))
+
+
+def isotropic(dim: int, sigma: float) -> gtsam.noiseModel.Base:
+    return gtsam.noiseModel.Isotropic.Sigma(dim, sigma)

@@ -1,0 +1,716 @@
+"""The probabilistic diver tracker: a fixed-lag factor graph over the diver's body frame.
+
+Unknowns (keys in :mod:`f2f_track.graph.keys`): per frame the left camera's pose in the model
+body frame (``camL2model``, Pose3); per shape epoch the six keypoints in that frame (Point3) and a
+latent body scale (the torso length). Factors, all GTSAM built-ins but the ratio prior:
+
+- a stereo factor (rectified ``uL, uR, v``) per keypoint seen in both views, a projection factor
+  per keypoint seen in one view only; noise ``sigma_px / likelihood**likelihood_power``, robust
+  kernel;
+- a random-walk motion prior between consecutive poses, scaled by the time between them, for a
+  diver that turns about its own origin and translates;
+- shape epochs linked by slow random walks (the head faster than the torso), so divers may
+  bend and nod;
+- anthropometric ratio priors (ANSUR II) on shoulder width, hip width and neck-to-nose-bridge
+  distance relative to the latent torso length, which stereo determines.
+
+Before measurements go in, each view's detections are compared with the prediction: a left/right
+label swap (shoulders or hips) is corrected and flagged, a detection far from the prediction is
+dropped and flagged. Outputs use the published body frame computed from the estimated shape, so
+``body2cam`` means exactly what it means for :func:`f2f_track.per_frame_setpoint`.
+See docs/conventions.md and docs/tracker.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections import Counter
+from dataclasses import dataclass
+
+import gtsam
+import numpy as np
+
+from f2f_track.anthropometry import mean_shape, ratio_priors, torso_length
+from f2f_track.body import body_frame, check_standoff, invert_transform, kabsch, transform_points
+from f2f_track.errors import KeypointError
+from f2f_track.estimate import Estimate
+from f2f_track.gate import Frame, FrameGate
+from f2f_track.graph import factors, keys, noise
+from f2f_track.ibvs import IBVSCommand, ibvs_command
+from f2f_track.keypoints import (
+    KEYPOINTS,
+    LEFT_HIP,
+    LEFT_SHOULDER,
+    N_KEYPOINTS,
+    NECK,
+    NOSE_BRIDGE,
+    RIGHT_HIP,
+    RIGHT_SHOULDER,
+    detected_mask,
+)
+from f2f_track.rig import StereoRig
+from f2f_track.setpoint import setpoint
+from f2f_track.stereo import triangulate
+
+__all__ = ["TrackerConfig", "Tracker"]
+
+log = logging.getLogger(__name__)
+_PAIRS = {"shoulders": (LEFT_SHOULDER, RIGHT_SHOULDER), "hips": (LEFT_HIP, RIGHT_HIP)}
+_VIEWS = ("left", "right")
+GAUGE_SIGMA_M = 1e-4
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Settings of :class:`Tracker`; units in every name. Pose sigmas: rotation, then translation.
+
+    Attributes
+    ----------
+    standoff_m, anchor : float, str
+        Setpoint distance along the optical axis, and which point sits on it.
+    pcutoff : float
+        Detections with a lower likelihood are not used.
+    sigma_px : float
+        Detector noise per image axis at likelihood 1, raw pixels.
+    likelihood_power : float
+        A detection's sigma is ``sigma_px / likelihood**likelihood_power``.
+    robust_kernel, robust_k : str, float
+        ``"cauchy"``, ``"huber"`` or ``"none"``; kernel width in sigmas.
+    lag_s : float
+        Fixed-lag smoother window, seconds.
+    motion_model : str
+        ``"constant_velocity"`` (pose and twist per frame, white-noise acceleration) or
+        ``"random_walk"`` (pose only; cheaper, but with a nearly free depth per frame it lets
+        noisy disparities inflate the body scale, see docs/tracker.md).
+    body_rot_accel_rad_per_s2, body_trans_accel_m_per_s2 : float
+        Constant velocity: white-noise acceleration density of the diver relative to the camera,
+        about and along its own body axes (per sqrt(Hz)).
+    init_rot_speed_rad_per_s, init_trans_speed_m_per_s : float
+        Constant velocity: prior spread of the relative velocity at (re)initialisation.
+    body_rot_sigma_rad_per_sqrt_s, body_trans_sigma_m_per_sqrt_s : float
+        Random walk: diffusion of the diver's pose relative to the camera.
+    shape_epoch_s : float
+        A new set of shape variables every this many seconds.
+    torso_drift_m_per_sqrt_s, head_drift_m_per_sqrt_s : float
+        Random walk of the torso keypoints between shape epochs, and of the nose bridge (the head
+        moves relative to the torso: it has a variable every frame).
+    ratio_spread : float
+        Multiplies the ANSUR II spreads of the ratio priors (1 = the survey's).
+    anthropometry_group : str
+        ``"pooled"``, ``"female"`` or ``"male"``.
+    shape_prior_sigma_m : float
+        Prior on each keypoint of the initial (mean) shape; weak: it fixes the gauge.
+    learned_shape_sigma_m : float
+        Prior on the learned shape when a lost track is re-acquired.
+    torso_scale_sigma : float
+        Spread of torso length / latent scale (a near-definition).
+    min_init_points : int
+        Keypoints triangulated in one frame needed to (re)initialise the pose.
+    gate_px, gate_growth_px_per_s : float
+        A detection farther than ``gate_px + gate_growth_px_per_s * (time since last measurement)``
+        from its prediction is dropped (raw pixels).
+    swap_ratio : float
+        A swapped assignment is taken when its pixel cost is below this fraction of the given one.
+    initializing_s : float
+        Status stays ``initializing`` this long after (re)initialisation.
+    init_window_s, init_iterations : float, int
+        Frames covering this span are solved in one batch (at most this many Levenberg-Marquardt
+        iterations) before the smoother starts; no estimate before that.
+    lost_after_s : float
+        Without accepted measurements for this long the track is ``lost``.
+    max_epipolar_px : float
+        Stereo pairs further apart (rectified rows) enter as two monocular measurements.
+    covariance : bool
+        Compute the 6x6 covariance of ``body2cam`` every update (costs a marginal).
+    keep_history : bool
+        Keep every factor and estimate, for :meth:`Tracker.smooth` (memory grows with the log).
+    ibvs_gain, ibvs_interaction, ibvs_dof : float, str, tuple of bool
+        Control law of :meth:`Tracker.ibvs`: lambda (1/s), which L, actuated axes.
+    """
+
+    standoff_m: float = 2.0
+    anchor: str = "centroid"
+    pcutoff: float = 0.05
+    sigma_px: float = 10.0
+    likelihood_power: float = 0.5
+    robust_kernel: str = "cauchy"
+    robust_k: float = 3.0
+    lag_s: float = 2.0
+    relinearize_skip: int = 1
+    relinearize_threshold: float = 0.01
+    motion_model: str = "constant_velocity"
+    body_rot_accel_rad_per_s2: float = 0.5
+    body_trans_accel_m_per_s2: float = 0.3
+    init_rot_speed_rad_per_s: float = 0.5
+    init_trans_speed_m_per_s: float = 0.5
+    body_rot_sigma_rad_per_sqrt_s: float = 0.6
+    body_trans_sigma_m_per_sqrt_s: float = 0.4
+    shape_epoch_s: float = 2.0
+    torso_drift_m_per_sqrt_s: float = 0.003
+    head_drift_m_per_sqrt_s: float = 0.05
+    ratio_spread: float = 1.0
+    anthropometry_group: str = "pooled"
+    shape_prior_sigma_m: float = 0.3
+    learned_shape_sigma_m: float = 0.02
+    torso_scale_sigma: float = 0.01
+    min_init_points: int = 4
+    gate_px: float = 60.0
+    gate_growth_px_per_s: float = 200.0
+    swap_ratio: float = 0.5
+    initializing_s: float = 0.5
+    init_window_s: float = 0.4
+    init_iterations: int = 30
+    lost_after_s: float = 2.0
+    max_epipolar_px: float = 40.0
+    covariance: bool = True
+    keep_history: bool = False
+    ibvs_gain: float = 0.5
+    ibvs_interaction: str = "mean"
+    ibvs_dof: tuple[bool, ...] = (True, True, True, True, True, True)
+
+    def __post_init__(self):
+        check_standoff(self.standoff_m)
+        positive = (
+            "sigma_px",
+            "lag_s",
+            "shape_epoch_s",
+            "lost_after_s",
+            "gate_px",
+            "ratio_spread",
+            "shape_prior_sigma_m",
+            "learned_shape_sigma_m",
+            "torso_scale_sigma",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
+        if self.robust_kernel not in ("cauchy", "huber", "none"):
+            raise ValueError(f"robust_kernel must be 'cauchy', 'huber' or 'none', got {self.robust_kernel!r}")
+        if self.motion_model not in ("constant_velocity", "random_walk"):
+            raise ValueError(f"motion_model must be 'constant_velocity' or 'random_walk', got {self.motion_model!r}")
+        if self.min_init_points < 3:
+            raise ValueError(f"min_init_points must be at least 3, got {self.min_init_points}")
+
+
+class _Geometry:
+    """The rig's rectified stereo camera for GTSAM, computed once."""
+
+    def __init__(self, rig: StereoRig):
+        rect = rig.rectification
+        f, cx, cy = rect.f_px, rect.P1[0, 2], rect.P1[1, 2]
+        self.K_stereo = gtsam.Cal3_S2Stereo(f, f, 0.0, cx, cy, rect.baseline_m)
+        self.K_mono = gtsam.Cal3_S2(f, f, 0.0, cx, cy)
+        self.rectL_in_camL = gtsam.Pose3(gtsam.Rot3(rect.R1.T), np.zeros(3))
+        R_rectR = rect.R2 @ rig.R  # camL -> rectified right
+        self.rectR_in_camL = gtsam.Pose3(gtsam.Rot3(R_rectR.T), -rig.R.T @ rig.T)
+        # raw pixel noise -> rectified pixel noise, to first order
+        self.px_scale = f / float(np.mean([rig.left.K[0, 0], rig.right.K[0, 0]]))
+
+
+class Tracker:
+    """Causal diver tracker: one stereo frame in, one :class:`~f2f_track.Estimate` out.
+
+    Parameters
+    ----------
+    rig : StereoRig
+    standoff_m : float
+        Desired standoff (also settable through ``config``).
+    config : TrackerConfig, optional
+    **overrides
+        Fields of :class:`TrackerConfig`.
+
+    Notes
+    -----
+    :meth:`update` returns None for a frame the gate rejects (counted in ``gate.rejected``) and
+    before the first frame with ``min_init_points`` triangulated keypoints; otherwise an Estimate
+    with status ``initializing`` (just (re)initialised), ``tracking`` (measurements used this
+    frame), ``coasting`` (none: prediction) or ``lost`` (none for ``lost_after_s``: the last
+    estimate, held). A lost track is re-initialised at the next frame that allows it, keeping the
+    learned shape. Counters of what was noticed are in ``stats``.
+    """
+
+    def __init__(
+        self, rig: StereoRig, standoff_m: float | None = None, config: TrackerConfig | None = None, **overrides
+    ):
+        if standoff_m is not None:
+            overrides["standoff_m"] = standoff_m
+        self.rig = rig
+        self.config = dataclasses.replace(config or TrackerConfig(), **overrides)
+        self._geo = _Geometry(rig)
+        self._ratios = ratio_priors(self.config.anthropometry_group)
+        self._torso_ratio = 1.0
+        self.gate = FrameGate()
+        self.stats: Counter[str] = Counter()
+        self.learned_shape: np.ndarray | None = None
+        self._frame_index = 0
+        self._epoch = -1
+        self._history_graph = gtsam.NonlinearFactorGraph()
+        self._history_values = gtsam.Values()
+        self._history_frames: list[tuple[float, int, int, str, tuple[str, ...]]] = []
+        self.reset()
+
+    # ---- state ------------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Forget the track and the learned shape (gate counts and history are kept)."""
+        self.learned_shape = None
+        self._drop_track()
+        self.gate.reset()
+
+    def _drop_track(self) -> None:
+        params = gtsam.ISAM2Params()
+        params.relinearizeSkip = self.config.relinearize_skip
+        params.setRelinearizeThreshold(self.config.relinearize_threshold)
+        self._smoother = gtsam.IncrementalFixedLagSmoother(self.config.lag_s, params)
+        self._initialized = False
+        self._pose: gtsam.Pose3 | None = None  # latest camL2model
+        self._velocity = np.zeros(6)  # its twist, per second
+        self._landmarks: np.ndarray | None = None  # (6, 3) current epoch, model frame
+        self._scale = 1.0
+        self._last_i: int | None = None
+        self._last_t: float | None = None
+        self._last_measured_t: float | None = None
+        self._init_t: float | None = None
+        self._epoch_t: float | None = None
+        self._init_buffer: list[tuple[Frame, object]] = []
+        self._stamp_scale: tuple[int, float] | None = None
+        self._last_estimate: Estimate | None = None
+
+    # ---- frame in ---------------------------------------------------------------------------
+
+    def update(self, t_s, left, right) -> Estimate | None:
+        """Take one stereo frame and return the current estimate.
+
+        Parameters
+        ----------
+        t_s : float
+            Timestamp, seconds, strictly increasing.
+        left, right : array_like, shape (6, 3)
+            ``(u_px, v_px, likelihood)`` per keypoint in raw pixels of each view; NaN rows or
+            likelihoods below ``pcutoff`` are not detected.
+
+        Returns
+        -------
+        Estimate or None
+            None for a rejected frame (non-finite or non-increasing timestamp, malformed arrays:
+            logged and counted in ``gate.rejected``) and before the first initialisation.
+        """
+        frame = self.gate.check(t_s, left, right)
+        if frame is None:
+            return None
+        try:
+            return self._update(frame)
+        except (RuntimeError, KeypointError) as exc:  # a numerical failure must not stop the loop
+            self.stats["solver_failures"] += 1
+            log.warning("t=%.3f s: update failed (%s); re-initialising at the next frame", frame.t_s, exc)
+            shape = self.learned_shape
+            self._drop_track()
+            self.learned_shape = shape
+            return None
+
+    def _update(self, frame: Frame) -> Estimate | None:
+        cfg = self.config
+        if self._initialized and frame.t_s - self._last_measured_t >= cfg.lost_after_s:
+            self._lose(frame.t_s)
+        flags: list[str] = []
+        left, right = frame.left, frame.right
+        if self._initialized:
+            left, right = self._associate(frame.t_s, left, right, flags)
+        pts = triangulate(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
+        if not self._initialized:
+            return self._buffer_for_init(frame, pts)
+        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
+        i = self._next_index()
+        self._add_motion(graph, values, i, frame.t_s)
+        self._add_head(graph, values, i, frame.t_s)
+        if frame.t_s - self._epoch_t >= cfg.shape_epoch_s:
+            self._new_epoch(graph, values, frame.t_s, i)
+        n_meas = self._add_measurements(graph, i, pts, left, right)
+        self._stamp(stamps, [(i, frame.t_s)], frame.t_s)
+        self._commit(graph, values, stamps, i, frame.t_s)
+        if n_meas:
+            self._last_measured_t = frame.t_s
+        status = self._status(frame.t_s, n_meas)
+        return self._finish(frame.t_s, status, i, tuple(flags))
+
+    def _key(self, k: int, i: int) -> int:
+        """Graph key of keypoint k at frame i: the nose bridge moves with the head every frame."""
+        return keys.head(i) if k == NOSE_BRIDGE else keys.landmark(self._epoch, k)
+
+    def _add_head(self, graph, values, i: int, t_s: float) -> None:
+        """The head's keypoint of frame i, a random walk from the previous frame's."""
+        values.insert(keys.head(i), self._landmarks[NOSE_BRIDGE])
+        if self._last_i is not None:
+            sigma = self.config.head_drift_m_per_sqrt_s * np.sqrt(t_s - self._last_t) + 1e-6
+            graph.add(
+                gtsam.BetweenFactorPoint3(
+                    keys.head(self._last_i), keys.head(i), np.zeros(3), noise.point_random_walk(sigma)
+                )
+            )
+
+    def _next_index(self) -> int:
+        self._frame_index += 1
+        return self._frame_index - 1
+
+    def _stamp(self, stamps, poses: list[tuple[int, float]], t_s: float) -> None:
+        for i, t in poses:
+            stamps.insert((keys.pose(i), t))
+            stamps.insert((keys.head(i), t))
+            if self.config.motion_model == "constant_velocity":
+                stamps.insert((keys.velocity(i), t))
+        for k in range(1, N_KEYPOINTS):
+            stamps.insert((keys.landmark(self._epoch, k), t_s))
+        if self._stamp_scale is not None:
+            stamps.insert(self._stamp_scale)
+            self._stamp_scale = None
+
+    def _commit(self, graph, values, stamps, i: int, t_s: float) -> None:
+        self._smoother.update(graph, values, stamps)
+        if self.config.keep_history:
+            self._history_graph.push_back(graph)
+            self._history_values.insert(values)
+        self._read_back(i)
+        self._last_i, self._last_t = i, t_s
+
+    def _finish(self, t_s: float, status: str, i: int, flags: tuple[str, ...]) -> Estimate:
+        estimate = self._estimate(t_s, status, i, flags)
+        self._last_estimate = estimate
+        self.learned_shape = estimate.shape_body
+        self._record_history(t_s, i, status, flags)
+        return estimate
+
+    def _status(self, t_s: float, n_meas: int) -> str:
+        if not n_meas:
+            return "coasting"
+        return "initializing" if t_s - self._init_t < self.config.initializing_s else "tracking"
+
+    def _lose(self, t_s: float) -> None:
+        self.stats["lost"] += 1
+        log.info("t=%.3f s: track lost after %.2f s without measurements", t_s, t_s - self._last_measured_t)
+        last, shape = self._last_estimate, self.learned_shape
+        self._drop_track()
+        self.learned_shape, self._last_estimate = shape, last
+
+    def _last_lost(self, t_s: float) -> Estimate | None:
+        if self._last_estimate is None:
+            return None
+        return dataclasses.replace(self._last_estimate, t_s=t_s, status="lost", covariance=None, flags=())
+
+    # ---- initialisation ---------------------------------------------------------------------
+
+    def _buffer_for_init(self, frame: Frame, pts) -> Estimate | None:
+        """Collect frames until ``init_window_s`` is covered, then solve them in one batch."""
+        cfg = self.config
+        if pts.valid.sum() >= cfg.min_init_points:
+            self._init_buffer.append((frame, pts))
+        while self._init_buffer and frame.t_s - self._init_buffer[0][0].t_s > 2 * cfg.init_window_s:
+            self._init_buffer.pop(0)
+        span = frame.t_s - self._init_buffer[0][0].t_s if self._init_buffer else 0.0
+        if len(self._init_buffer) < 2 or span < cfg.init_window_s:
+            self._record_history(frame.t_s, None, "initializing", ())
+            return self._last_lost(frame.t_s)
+        i = self._initialize()
+        return self._finish(frame.t_s, "initializing", i, ())
+
+    def _initialize(self) -> int:
+        """Batch-solve the buffered frames (Levenberg-Marquardt) and seed the smoother with them.
+
+        Linearising the first frames at a single-frame triangulation would freeze its depth error
+        into the marginals of the fixed-lag smoother; a small batch first avoids that.
+        """
+        cfg = self.config
+        buffer, self._init_buffer = self._init_buffer, []
+        template = self.learned_shape if self.learned_shape is not None else mean_shape(cfg.anthropometry_group)
+        P = np.stack([pts.P_cam for _, pts in buffer])
+        seen = (~np.isnan(P[..., 0])).any(axis=0)
+        median = np.nanmedian(np.where(seen[None, :, None], P, 0.0), axis=0)
+        A, B = template[seen], median[seen]
+        R = kabsch(A - A.mean(axis=0), B - B.mean(axis=0))
+        body2cam = np.eye(4)
+        body2cam[:3, :3], body2cam[:3, 3] = R, B.mean(axis=0) - R @ A.mean(axis=0)
+        self._pose = gtsam.Pose3(invert_transform(body2cam))
+        self._landmarks, self._scale = template.copy(), torso_length(template)
+        self._velocity = np.zeros(6)
+        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
+        prior_sigma_m = cfg.learned_shape_sigma_m if self.learned_shape is not None else cfg.shape_prior_sigma_m
+        poses = []
+        for frame, pts in buffer:
+            i = self._next_index()
+            if poses:
+                self._add_motion(graph, values, i, frame.t_s)
+            else:
+                values.insert(keys.pose(i), self._pose)
+                if cfg.motion_model == "constant_velocity":
+                    values.insert(keys.velocity(i), self._velocity)
+                    speed = np.r_[np.full(3, cfg.init_rot_speed_rad_per_s), np.full(3, cfg.init_trans_speed_m_per_s)]
+                    graph.add(gtsam.PriorFactorVector(keys.velocity(i), self._velocity, noise.diagonal(speed)))
+            self._add_head(graph, values, i, frame.t_s)
+            if not poses:
+                self._new_epoch(graph, values, frame.t_s, i, prior_sigma_m)
+            self._add_measurements(graph, i, pts, frame.left, frame.right)
+            self._last_i, self._last_t = i, frame.t_s
+            poses.append((i, frame.t_s))
+        params = gtsam.LevenbergMarquardtParams()
+        params.setMaxIterations(cfg.init_iterations)
+        values = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
+        t_last = buffer[-1][0].t_s
+        self._stamp(stamps, poses, t_last)
+        self._initialized = True
+        self._init_t = self._last_measured_t = t_last
+        self._commit(graph, values, stamps, poses[-1][0], t_last)
+        for i, t in poses[:-1]:
+            self._record_history(t, i, "initializing", ())
+        self.stats["initializations"] += 1
+        log.info("t=%.3f s: initialised from %d frames", t_last, len(buffer))
+        return poses[-1][0]
+
+    # ---- graph building ---------------------------------------------------------------------
+
+    def _new_epoch(self, graph, values, t_s: float, i: int, prior_sigma_m: float | None = None) -> None:
+        """Torso variables of a new epoch, linked to the previous one or anchored by a prior, and
+        the epoch's anthropometric priors (the head keypoint is frame i's)."""
+        cfg = self.config
+        prev, self._epoch = self._epoch, self._epoch + 1
+        e = self._epoch
+        if prior_sigma_m is not None:
+            prior = noise.isotropic(3, prior_sigma_m)
+            graph.add(gtsam.PriorFactorPoint3(keys.head(i), self._landmarks[NOSE_BRIDGE], prior))
+            self._add_gauge(graph, e)
+        for k in range(1, N_KEYPOINTS):
+            values.insert(keys.landmark(e, k), self._landmarks[k])
+            if prior_sigma_m is not None:
+                graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, k), self._landmarks[k], prior))
+            else:
+                sigma = cfg.torso_drift_m_per_sqrt_s * np.sqrt(t_s - self._epoch_t) + 1e-6
+                graph.add(
+                    gtsam.BetweenFactorPoint3(
+                        keys.landmark(prev, k), keys.landmark(e, k), np.zeros(3), noise.point_random_walk(sigma)
+                    )
+                )
+        if prior_sigma_m is None:
+            self._epoch_t = t_s
+            return
+        # the anthropometric priors belong to the body, not to each epoch: once per track, on
+        # its first epoch (the random walk carries them on); stacking them per epoch would pull
+        # a diver toward the average ratios harder the longer the track
+        values.insert(keys.scale(e), np.array([self._scale]))
+        self._stamp_scale = (keys.scale(e), t_s)
+        graph.add(
+            factors.torso_scale_factor(
+                keys.landmark(e, NECK),
+                keys.landmark(e, LEFT_HIP),
+                keys.landmark(e, RIGHT_HIP),
+                keys.scale(e),
+                self._torso_ratio,
+                cfg.torso_scale_sigma,
+            )
+        )
+        for ratio in self._ratios:
+            graph.add(
+                factors.ratio_factor(
+                    self._key(ratio.i, i),
+                    self._key(ratio.j, i),
+                    keys.scale(e),
+                    ratio.mean,
+                    ratio.std * cfg.ratio_spread,
+                )
+            )
+        self._epoch_t = t_s
+
+    def _add_gauge(self, graph, e: int) -> None:
+        """Fix the model frame to the shape itself: the neck where it is, the left hip on its line
+        from the neck, the right shoulder in its plane with that line. Any shape can be moved to
+        meet these 3 + 2 + 1 constraints, so they fix the gauge without shaping the body; and the
+        pose covariance is then the camera's relative to the diver's body, as it should be."""
+        L = self._landmarks
+        u = (L[LEFT_HIP] - L[NECK]) / np.linalg.norm(L[LEFT_HIP] - L[NECK])
+        n = np.cross(u, L[RIGHT_SHOULDER] - L[NECK])
+        n /= np.linalg.norm(n)
+        tight, loose = GAUGE_SIGMA_M**2, 1e6
+        graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, NECK), L[NECK], noise.isotropic(3, GAUGE_SIGMA_M)))
+        line = tight * (np.eye(3) - np.outer(u, u)) + loose * np.outer(u, u)
+        graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, LEFT_HIP), L[LEFT_HIP], noise.covariance(line)))
+        plane = tight * np.outer(n, n) + loose * (np.eye(3) - np.outer(n, n))
+        graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
+
+    def _add_motion(self, graph, values, i: int, t_s: float) -> None:
+        """Motion prior from the previous frame; the new pose (and velocity) go into ``values`` at
+        their prediction."""
+        cfg = self.config
+        dt = t_s - self._last_t
+        adjoint = self._pose.inverse().AdjointMap()  # body tangent -> camera-pose tangent
+        if cfg.motion_model == "constant_velocity":
+            model = noise.constant_velocity(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, dt)
+            graph.add(
+                factors.constant_velocity_factor(
+                    keys.pose(self._last_i), keys.velocity(self._last_i), keys.pose(i), keys.velocity(i), dt, model
+                )
+            )
+            values.insert(keys.velocity(i), self._velocity)
+        else:
+            model = noise.pose_random_walk(
+                cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt),
+                cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt),
+                adjoint,
+            )
+            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(), model))
+        values.insert(keys.pose(i), self._predicted_pose(t_s))
+
+    def _predicted_pose(self, t_s: float) -> gtsam.Pose3:
+        return self._pose.compose(gtsam.Pose3.Expmap(self._velocity * (t_s - self._last_t)))
+
+    def _sigma_rect(self, likelihood: float) -> float:
+        cfg = self.config
+        return cfg.sigma_px * self._geo.px_scale / max(likelihood, cfg.pcutoff) ** cfg.likelihood_power
+
+    def _add_measurements(self, graph, i: int, pts, left: np.ndarray, right: np.ndarray) -> int:
+        cfg, geo = self.config, self._geo
+        n = 0
+        for k in range(N_KEYPOINTS):
+            lm = self._key(k, i)
+            if pts.valid[k]:
+                uL, vL = pts.uv_rect_left[k]
+                uR, vR = pts.uv_rect_right[k]
+                sigma = self._sigma_rect(min(left[k, 2], right[k, 2]))
+                model = noise.robust(noise.stereo_px(sigma), cfg.robust_kernel, cfg.robust_k)
+                graph.add(
+                    gtsam.GenericStereoFactor3D(
+                        gtsam.StereoPoint2(uL, uR, 0.5 * (vL + vR)),
+                        model,
+                        keys.pose(i),
+                        lm,
+                        geo.K_stereo,
+                        geo.rectL_in_camL,
+                    )
+                )
+                self.stats["stereo_factors"] += 1
+                n += 1
+                continue
+            for ok, uv, det, sensor in (
+                (pts.left_ok[k], pts.uv_rect_left[k], left[k], geo.rectL_in_camL),
+                (pts.right_ok[k], pts.uv_rect_right[k], right[k], geo.rectR_in_camL),
+            ):
+                if ok:
+                    model = noise.robust(noise.mono_px(self._sigma_rect(det[2])), cfg.robust_kernel, cfg.robust_k)
+                    graph.add(gtsam.GenericProjectionFactorCal3_S2(uv, model, keys.pose(i), lm, geo.K_mono, sensor))
+                    self.stats["mono_factors"] += 1
+                    n += 1
+        return n
+
+    # ---- data association -------------------------------------------------------------------
+
+    def _predicted_px(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Raw pixels of the current shape at the pose predicted for ``t_s``, in both views."""
+        P_cam = transform_points(self._predicted_pose(t_s).inverse().matrix(), self._landmarks)
+        P_right = P_cam @ self.rig.R.T + self.rig.T
+        return self.rig.left.project(P_cam), self.rig.right.project(P_right)
+
+    def _associate(self, t_s: float, left: np.ndarray, right: np.ndarray, flags: list[str]):
+        """Undo left/right label swaps and drop detections far from the prediction."""
+        cfg = self.config
+        gate = cfg.gate_px + cfg.gate_growth_px_per_s * (t_s - self._last_measured_t)
+        out = []
+        for view, det, pred in zip(_VIEWS, (left, right), self._predicted_px(t_s), strict=True):
+            det = det.copy()
+            usable = detected_mask(det, cfg.pcutoff)
+            for pair_name, (a, b) in _PAIRS.items():
+                if usable[a] and usable[b]:
+                    keep = np.linalg.norm(det[a, :2] - pred[a]) + np.linalg.norm(det[b, :2] - pred[b])
+                    swap = np.linalg.norm(det[a, :2] - pred[b]) + np.linalg.norm(det[b, :2] - pred[a])
+                    if swap < cfg.swap_ratio * keep:
+                        det[[a, b]] = det[[b, a]]
+                        flags.append(f"swap:{view}:{pair_name}")
+                        self.stats["swaps"] += 1
+            far = usable & (np.linalg.norm(det[:, :2] - pred, axis=1) > gate)
+            for k in np.flatnonzero(far):
+                det[k] = np.nan
+                flags.append(f"outlier:{view}:{KEYPOINTS[k]}")
+                self.stats["outliers"] += 1
+            out.append(det)
+        return out[0], out[1]
+
+    # ---- estimate out -----------------------------------------------------------------------
+
+    def _read_back(self, i: int) -> None:
+        sm = self._smoother
+        self._pose = sm.calculateEstimatePose3(keys.pose(i))
+        if self.config.motion_model == "constant_velocity":
+            self._velocity = sm.calculateEstimateVector(keys.velocity(i))
+        self._landmarks = np.array([sm.calculateEstimatePoint3(self._key(k, i)) for k in range(N_KEYPOINTS)])
+        if self.config.keep_history:
+            self._history_values.insert_or_assign(keys.pose(i), self._pose)
+            for k in range(N_KEYPOINTS):
+                self._history_values.insert_or_assign(self._key(k, i), self._landmarks[k])
+
+    def _record_history(self, t_s, i, status, flags) -> None:
+        if self.config.keep_history:
+            self._history_frames.append((t_s, i, self._epoch, status, flags))
+
+    def _outputs(self, camL2model: np.ndarray, landmarks: np.ndarray):
+        body2model = body_frame(landmarks)
+        body2cam = invert_transform(camL2model) @ body2model
+        shape_body = transform_points(invert_transform(body2model), landmarks)
+        return body2cam, shape_body
+
+    def _estimate(
+        self, t_s: float, status: str, i: int, flags: tuple[str, ...], camL2model=None, landmarks=None
+    ) -> Estimate:
+        """The outputs at pose ``i``; from the smoother's latest values unless both are given."""
+        cfg = self.config
+        causal = camL2model is None
+        camL2model = self._pose.matrix() if causal else camL2model
+        landmarks = self._landmarks if causal else landmarks
+        body2cam, shape_body = self._outputs(camL2model, landmarks)
+        covariance = None
+        if causal and cfg.covariance:
+            C = self._smoother.marginalCovariance(keys.pose(i))
+            Ad = gtsam.Pose3(invert_transform(body2cam)).AdjointMap()
+            covariance = Ad @ C @ Ad.T
+        sp = setpoint(shape_body, self.rig.left, cfg.standoff_m, cfg.anchor)
+        P_cam = transform_points(body2cam, shape_body)
+        return Estimate(
+            t_s=t_s,
+            status=status,
+            body2cam=body2cam,
+            shape_body=shape_body,
+            setpoint_px=sp.px,
+            setpoint_norm=sp.norm,
+            setpoint_depth_m=sp.depth_m,
+            features_px=self.rig.left.project(P_cam),
+            depth_m=P_cam[:, 2],
+            covariance=covariance,
+            flags=flags,
+        )
+
+    def ibvs(self, estimate: Estimate) -> IBVSCommand:
+        """IBVS error, interaction matrix and camera twist for an estimate, with the configured law."""
+        cfg = self.config
+        return ibvs_command(estimate, self.rig.left, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof)
+
+    # ---- offline ----------------------------------------------------------------------------
+
+    def smooth(self, max_iterations: int = 50) -> list[Estimate]:
+        """Re-solve the whole log seen so far in one batch (Levenberg-Marquardt) and return one
+        estimate per frame that had one causally, with the batch solution's values.
+
+        Needs ``keep_history=True``. Statuses and flags are those of the causal pass.
+        """
+        if not self.config.keep_history:
+            raise ValueError("smooth() needs Tracker(..., keep_history=True)")
+        params = gtsam.LevenbergMarquardtParams()
+        params.setMaxIterations(max_iterations)
+        values = gtsam.LevenbergMarquardtOptimizer(self._history_graph, self._history_values, params).optimize()
+        out = []
+        for t_s, i, epoch, status, flags in self._history_frames:
+            if i is None:
+                continue
+            lms = np.array(
+                [
+                    values.atPoint3(keys.head(i) if k == NOSE_BRIDGE else keys.landmark(epoch, k))
+                    for k in range(N_KEYPOINTS)
+                ]
+            )
+            out.append(self._estimate(t_s, status, i, flags, values.atPose3(keys.pose(i)).matrix(), lms))
+        return out

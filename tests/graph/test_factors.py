@@ -1,0 +1,103 @@
+"""Custom factors: Jacobians against numerical derivatives, and the factors inside GTSAM.
+
+Reference: central differences on the manifold (Pose3.retract, vector addition), as in gtsam's
+own numericalDerivative.
+"""
+
+import gtsam
+import numpy as np
+import pytest
+
+from f2f_track.graph import factors, noise
+from f2f_track.graph.keys import landmark, pose, scale, velocity
+
+H = 1e-6
+
+
+def _numerical(fun, args, index):
+    """d fun(*args) / d args[index] by central differences (Pose3: right retraction)."""
+    x = args[index]
+    dim = 6 if isinstance(x, gtsam.Pose3) else np.size(x)
+    cols = []
+    for j in range(dim):
+        d = np.zeros(dim)
+        d[j] = H
+        plus, minus = list(args), list(args)
+        if isinstance(x, gtsam.Pose3):
+            plus[index], minus[index] = x.retract(d), x.retract(-d)
+        else:
+            plus[index], minus[index] = np.asarray(x) + d, np.asarray(x) - d
+        cols.append((fun(*plus)[0] - fun(*minus)[0]) / (2 * H))
+    return np.column_stack(cols)
+
+
+def test_ratio_jacobians(rng):
+    Li, Lj, s = rng.normal(size=3), rng.normal(size=3), np.array([0.52])
+    fun = lambda a, b, c: factors.ratio_error(a, b, c[0], 0.77, 0.05)  # noqa: E731
+    _, *J = fun(Li, Lj, s)
+    for n in range(3):
+        np.testing.assert_allclose(J[n], _numerical(fun, (Li, Lj, s), n), atol=1e-6)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_constant_velocity_jacobians(seed):
+    rng = np.random.default_rng(seed)
+    args = (gtsam.Pose3.Expmap(rng.normal(size=6)), rng.normal(size=6), gtsam.Pose3.Expmap(rng.normal(size=6)),
+            rng.normal(size=6))  # fmt: skip
+    fun = lambda xa, va, xb, vb: factors.constant_velocity_error(xa, va, xb, vb, 0.07)  # noqa: E731
+    _, *J = fun(*args)
+    for n in range(4):
+        np.testing.assert_allclose(J[n], _numerical(fun, args, n), atol=1e-7)
+
+
+def test_constant_velocity_is_zero_on_a_constant_twist():
+    Xa, V = gtsam.Pose3.Expmap(np.array([0.1, -0.2, 0.3, 1.0, 2.0, -0.5])), np.array([0.2, 0.1, -0.3, 0.05, 0.0, 0.4])
+    Xb = Xa.compose(gtsam.Pose3.Expmap(V * 0.1))
+    r, *_ = factors.constant_velocity_error(Xa, V, Xb, V, 0.1)
+    np.testing.assert_allclose(r, 0, atol=1e-12)
+
+
+def _graph_error_and_linearization(factor, values):
+    graph = gtsam.NonlinearFactorGraph()
+    graph.add(factor)
+    return graph.error(values), graph.linearize(values)
+
+
+def test_factors_inside_gtsam_agree_with_their_functions(rng):
+    values = gtsam.Values()
+    Li, Lj = rng.normal(size=3), rng.normal(size=3)
+    values.insert(landmark(0, 2), Li)
+    values.insert(landmark(0, 3), Lj)
+    values.insert(scale(0), np.array([0.5]))
+    f = factors.ratio_factor(landmark(0, 2), landmark(0, 3), scale(0), 0.77, 0.05)
+    err, _ = _graph_error_and_linearization(f, values)
+    r, *_ = factors.ratio_error(Li, Lj, 0.5, 0.77, 0.05)
+    assert err == pytest.approx(0.5 * r[0] ** 2)
+    Xa = gtsam.Pose3.Expmap(rng.normal(size=6))
+    values.insert(pose(0), Xa)
+    values.insert(pose(1), Xa.compose(gtsam.Pose3.Expmap(np.full(6, 0.01))))
+    values.insert(velocity(0), np.full(6, 0.1))
+    values.insert(velocity(1), np.full(6, 0.1))
+    model = noise.constant_velocity(0.5, 0.3, np.eye(6), 0.1)
+    cv = factors.constant_velocity_factor(pose(0), velocity(0), pose(1), velocity(1), 0.1, model)
+    err, _ = _graph_error_and_linearization(cv, values)
+    assert err == pytest.approx(0.0, abs=1e-12)
+
+
+def test_torso_scale_factor_ties_scale_to_the_torso():
+    values = gtsam.Values()
+    for k, p in enumerate([[0, -0.3, 0], [0, 0, 0], [-0.2, 0, 0], [0.2, 0, 0], [-0.14, 0.5, 0], [0.14, 0.5, 0]]):
+        values.insert(landmark(0, k), np.array(p, float))
+    values.insert(scale(0), np.array([0.4]))
+    graph = gtsam.NonlinearFactorGraph()
+    graph.add(factors.torso_scale_factor(landmark(0, 1), landmark(0, 4), landmark(0, 5), scale(0), 1.0, 0.01))
+    graph.add(gtsam.PriorFactorPoint3(landmark(0, 1), np.zeros(3), noise.isotropic(3, 1e-6)))
+    for k in (4, 5):
+        graph.add(gtsam.PriorFactorPoint3(landmark(0, k), values.atPoint3(landmark(0, k)), noise.isotropic(3, 1e-6)))
+    out = gtsam.LevenbergMarquardtOptimizer(graph, values).optimize()
+    assert out.atVector(scale(0))[0] == pytest.approx(0.5, rel=1e-6)
+
+
+def test_keys_are_distinct():
+    ks = [pose(0), pose(1), velocity(0), landmark(0, 0), landmark(0, 5), landmark(1, 0), scale(0), scale(1)]
+    assert len(set(ks)) == len(ks)

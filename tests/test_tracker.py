@@ -1,0 +1,217 @@
+"""The factor-graph tracker: accuracy, occlusions, statuses, bad frames, swaps, batch smoothing.
+
+Assumptions: scenarios at 15 Hz through the 640x480 example rig; ground truth is the published
+body frame of the true keypoints; the tracker is told the simulated detector noise.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from f2f_track import Tracker, per_frame_setpoint
+from f2f_track.anthropometry import torso_length
+from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
+from f2f_track.sim.detector import DetectorModel
+from f2f_track.sim.scenarios import SCENARIOS, make_scenario, sample_shape
+from f2f_track.tracker import TrackerConfig
+
+CLEAN = DetectorModel(sigma_px=1.0, outlier_rate=0, swap_rate=0, dropout_rate=0, side_on_cos=0, away_cos=2)
+SHORT = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0)
+
+
+def _run(tracker, sc, j0=0, j1=None, edit=None):
+    out = []
+    for j in range(j0, len(sc.t_s) if j1 is None else j1):
+        left, right = sc.left[j].copy(), sc.right[j].copy()
+        if edit is not None:
+            edit(sc.t_s[j], left, right)
+        out.append(tracker.update(sc.t_s[j], left, right))
+    return out
+
+
+def _errors(estimates, sc, standoff_m=2.0):
+    truth = sc.true_setpoint_px(standoff_m)
+    return np.array([summed_setpoint_error_px(e.setpoint_px, truth[j]) if e is not None else np.nan
+                     for j, e in enumerate(estimates)])  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def clean_scenario(request):
+    from f2f_track import StereoRig
+
+    from .conftest import CALIB
+
+    return make_scenario(SHORT, StereoRig.load(CALIB / "paper_640x480.yaml"), CLEAN, seed=4)
+
+
+def test_tracks_a_clean_scenario_closely(paper_rig, clean_scenario):
+    sc = clean_scenario
+    est = _run(Tracker(paper_rig, sigma_px=1.0), sc)
+    late = sc.t_s > 3.0
+    err = _errors(est, sc)
+    assert np.nanmedian(err[late]) < 5.0
+    rot = [rotation_error_deg(e.body2cam[:3, :3], sc.body2cam[j, :3, :3]) for j, e in enumerate(est) if late[j]]
+    per_frame = [rotation_error_deg(p.body2cam[:3, :3], sc.body2cam[j, :3, :3]) for j in np.flatnonzero(late)
+                 if (p := per_frame_setpoint(paper_rig, sc.left[j], sc.right[j])) is not None]  # fmt: skip
+    # the torso twists by up to 2.9 deg and the head nods, which the slowly changing shape smooths over
+    assert np.median(rot) < 4.0 and np.median(rot) < 0.5 * np.median(per_frame)
+    assert all(e.status == "tracking" for e, ok in zip(est, late, strict=True) if ok)
+    last = est[-1]
+    np.testing.assert_allclose(last.features_px, paper_rig.left.project(sc.P_cam[-1]), atol=3.0)
+    np.testing.assert_allclose(last.depth_m, sc.P_cam[-1][:, 2], atol=0.05)
+
+
+def test_beats_the_per_frame_method_under_noise(paper_rig):
+    sc = make_scenario(SHORT, paper_rig, DetectorModel(sigma_px=10.0), seed=7)
+    est = _run(Tracker(paper_rig, sigma_px=10.0), sc)
+    truth = sc.true_setpoint_px(2.0)
+    ours = _errors(est, sc)[sc.t_s > 1]
+    theirs = [summed_setpoint_error_px(p.setpoint_px, truth[j]) for j in range(len(sc.t_s))
+              if sc.t_s[j] > 1 and (p := per_frame_setpoint(paper_rig, sc.left[j], sc.right[j])) is not None]  # fmt: skip
+    assert np.isfinite(ours).all()
+    assert np.median(ours) * 10 < np.median(theirs)
+
+
+def test_keeps_a_divers_own_scale(paper_rig):
+    """A diver 10 % larger than the average is not pulled toward the average."""
+    shape = sample_shape(np.random.default_rng(0), "male")
+    big = shape * 1.1 * torso_length(shape) ** -1 * 0.52  # torso 10 % above the pooled mean 0.52 m
+    sc = make_scenario(SHORT, paper_rig, DetectorModel(sigma_px=2.0), seed=8, shape=big)
+    est = _run(Tracker(paper_rig, sigma_px=2.0), sc)
+    assert torso_length(est[-1].shape_body) == pytest.approx(torso_length(big), rel=0.03)
+
+
+def test_one_keypoint_hidden_in_one_view(paper_rig, clean_scenario):
+    sc = clean_scenario
+
+    def hide(t, left, right):
+        if 3.0 <= t < 6.0:
+            right[2] = np.nan
+
+    est = _run(Tracker(paper_rig, sigma_px=1.0), sc, edit=hide)
+    during = (sc.t_s >= 3.0) & (sc.t_s < 6.0)
+    assert all(est[j].status == "tracking" for j in np.flatnonzero(during))
+    assert np.nanmax(_errors(est, sc)[during]) < 10.0
+    j = np.flatnonzero(during)[-1]
+    assert per_frame_setpoint(paper_rig, sc.left[j], np.where(np.arange(6)[:, None] == 2, np.nan, sc.right[j])) is None
+
+
+def test_coasting_lost_and_reacquired_with_the_shape_kept(paper_rig):
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=12.0)
+    sc = make_scenario(spec, paper_rig, CLEAN, seed=5)
+
+    def blackout(t, left, right):
+        if 4.0 <= t < 9.0:
+            left[:], right[:] = np.nan, np.nan
+
+    tracker = Tracker(paper_rig, sigma_px=1.0, lost_after_s=2.0)
+    est = _run(tracker, sc, edit=blackout)
+    status = {round(t, 4): (e.status if e else None) for t, e in zip(sc.t_s, est, strict=True)}
+    t = sc.t_s
+    assert status[round(t[t >= 4.0][0], 4)] == "coasting"
+    assert {status[round(x, 4)] for x in t[(t >= 6.2) & (t < 9.0)]} == {"lost"}
+    shape_before = est[np.flatnonzero(t < 4.0)[-1]].shape_body
+    back = np.flatnonzero((t >= 9.0) & np.array([s in ("initializing", "tracking") for s in status.values()]))
+    assert t[back[0]] - 9.0 < 1.0  # re-acquired within a second
+    assert status[round(t[-1], 4)] == "tracking"
+    np.testing.assert_allclose(est[back[0]].shape_body, shape_before, atol=0.02)
+    assert tracker.stats["lost"] == 1 and tracker.stats["initializations"] == 2
+
+
+def test_bad_frames_are_rejected_and_tracking_continues(paper_rig, clean_scenario):
+    sc = clean_scenario
+    tracker = Tracker(paper_rig, sigma_px=1.0)
+    _run(tracker, sc, 0, 40)
+    t = sc.t_s[40]
+    bad = sc.left[40].copy()
+    bad[1, 0] = np.inf
+    assert tracker.update(t, bad, sc.right[40]) is None
+    lik = sc.left[40].copy()
+    lik[2, 2] = 1.3
+    assert tracker.update(t, lik, sc.right[40]) is None
+    assert tracker.update(t, sc.left[40][:5], sc.right[40]) is None
+    assert tracker.update(float("nan"), sc.left[40], sc.right[40]) is None
+    assert tracker.update(t, sc.left[40], sc.right[40]) is not None
+    assert tracker.update(t, sc.left[41], sc.right[41]) is None  # repeated timestamp
+    assert tracker.update(sc.t_s[39], sc.left[41], sc.right[41]) is None  # backwards
+    est = _run(tracker, sc, 41, 60)
+    assert all(e.status == "tracking" and np.isfinite(e.setpoint_px).all() for e in est)
+    assert tracker.gate.rejected == {"bad detections": 3, "timestamp not finite": 1, "timestamp not increasing": 2}
+    assert np.nanmax(_errors([None] * 41 + est, sc)[41:60]) < 10.0
+
+
+def test_label_swaps_are_detected_and_corrected(paper_rig, clean_scenario):
+    sc = clean_scenario
+    swapped_at = set(range(60, 120, 7))
+
+    def swap(t, left, right):
+        j = int(np.searchsorted(sc.t_s, t))
+        if j in swapped_at:
+            left[[2, 3]] = left[[3, 2]]
+
+    tracker = Tracker(paper_rig, sigma_px=1.0)
+    est = _run(tracker, sc, edit=swap)
+    flagged = {j for j, e in enumerate(est) if e is not None and "swap:left:shoulders" in e.flags}
+    assert flagged == swapped_at and tracker.stats["swaps"] == len(swapped_at)
+    assert np.nanmax(_errors(est, sc)[60:120]) < 10.0
+
+
+def test_outliers_are_flagged(paper_rig, clean_scenario):
+    sc = clean_scenario
+
+    def jump(t, left, right):
+        if abs(t - sc.t_s[80]) < 1e-9:
+            right[0, :2] += (150.0, -90.0)
+
+    est = _run(Tracker(paper_rig, sigma_px=1.0), sc, edit=jump)
+    assert "outlier:right:nose_bridge" in est[80].flags
+    assert _errors(est, sc)[80] < 10.0
+
+
+def test_covariance_is_a_shrinking_covariance(paper_rig, clean_scenario):
+    est = _run(Tracker(paper_rig, sigma_px=1.0), clean_scenario)
+    first, last = next(e for e in est if e is not None).covariance, est[-1].covariance
+    for C in (first, last):
+        np.testing.assert_allclose(C, C.T, atol=1e-12)
+        assert np.linalg.eigvalsh(C).min() > 0
+    assert np.trace(last[3:, 3:]) < np.trace(first[3:, 3:])
+
+
+def test_batch_smoothing_matches_the_frames(paper_rig, clean_scenario):
+    sc = clean_scenario
+    tracker = Tracker(paper_rig, sigma_px=1.0, keep_history=True)
+    causal = _run(tracker, sc)
+    batch = tracker.smooth()
+    # the batch also covers the frames buffered for initialisation, which had no causal estimate
+    assert {c.t_s for c in causal if c is not None} < {b.t_s for b in batch}
+    index = {t: j for j, t in enumerate(sc.t_s)}
+    truth = sc.true_setpoint_px(2.0)
+    err = [summed_setpoint_error_px(b.setpoint_px, truth[index[b.t_s]]) for b in batch if b.t_s > 3]
+    assert np.median(err) < 5.0
+    with pytest.raises(ValueError, match="keep_history"):
+        Tracker(paper_rig).smooth()
+
+
+def test_random_walk_motion_model_runs(paper_rig, clean_scenario):
+    est = _run(Tracker(paper_rig, sigma_px=1.0, motion_model="random_walk"), clean_scenario)
+    assert np.nanmedian(_errors(est, clean_scenario)[clean_scenario.t_s > 3]) < 10.0
+
+
+def test_ibvs_from_the_tracker(paper_rig, clean_scenario):
+    tracker = Tracker(paper_rig, sigma_px=1.0, ibvs_dof=(True, True, True, False, True, False))
+    est = _run(tracker, clean_scenario)[-1]
+    cmd = tracker.ibvs(est)
+    assert cmd.twist[3] == 0 and cmd.twist[5] == 0 and cmd.twist[2] > 0  # diver at ~2.5 m, standoff 2 m
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [({"standoff_m": -1.0}, "standoff_m"), ({"lag_s": 0.0}, "lag_s"), ({"robust_kernel": "tukey"}, "robust_kernel"),
+     ({"motion_model": "spline"}, "motion_model"), ({"min_init_points": 2}, "min_init_points")],
+)  # fmt: skip
+def test_config_is_checked(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        TrackerConfig(**kwargs)
+    with pytest.raises(TypeError):
+        TrackerConfig(lag=2.0)
