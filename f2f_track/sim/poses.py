@@ -28,7 +28,7 @@ CANONICAL_POSES: dict[str, np.ndarray] = {
     # prone: horizontal, chest down; facing = head toward the camera
     "prone_facing": _axes((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
     "prone_away": _axes((1, 0, 0), (0, 0, -1), (0, 1, 0)),
-    # side-on: upright, chest toward +x_cam (the diver's left side toward the camera)
+    # side-on: upright, chest toward +x_cam (the diver's right side toward the camera)
     "side_on": _axes((0, 0, -1), (0, 1, 0), (1, 0, 0)),
 }
 
