@@ -28,6 +28,7 @@ import logging
 from collections import Counter
 from dataclasses import dataclass
 
+import cv2
 import gtsam
 import numpy as np
 
@@ -414,23 +415,55 @@ class Tracker:
         i = self._initialize()
         return self._finish(frame.t_s, "initializing", i, ())
 
+    def _initial_poses(self, buffer, template: np.ndarray) -> list[gtsam.Pose3]:
+        """Candidate ``camL2model`` poses for the buffered frames.
+
+        Rigid alignment of the template to the median triangulated keypoints, and PnP of the
+        template on the median left-image keypoints (all solutions of IPPE and SQPnP): with
+        noisy disparities, a foreshortened torso (prone, head toward the camera) is otherwise
+        easily initialised back to front.
+        """
+        P = np.stack([pts.P_cam for _, pts in buffer])
+        seen = (~np.isnan(P[..., 0])).any(axis=0)
+        candidates = []
+        if seen.sum() >= 3:
+            B = np.nanmedian(P[:, seen], axis=0)
+            A = template[seen]
+            R = kabsch(A - A.mean(axis=0), B - B.mean(axis=0))
+            candidates.append((R, B.mean(axis=0) - R @ A.mean(axis=0)))
+        uv = np.stack([np.where(pts.left_ok[:, None], frame.left[:, :2], np.nan) for frame, pts in buffer])
+        left_seen = (~np.isnan(uv[..., 0])).sum(axis=0) > len(buffer) // 2
+        if left_seen.sum() >= 4:
+            xy = self.rig.left.undistort(np.nanmedian(uv[:, left_seen], axis=0))
+            obj = np.ascontiguousarray(template[left_seen])
+            for flag in (cv2.SOLVEPNP_IPPE, cv2.SOLVEPNP_SQPNP):
+                try:
+                    _, rvecs, tvecs, _ = cv2.solvePnPGeneric(obj, np.ascontiguousarray(xy), np.eye(3), None, flags=flag)
+                except cv2.error:
+                    continue
+                candidates += [(cv2.Rodrigues(r)[0], t.ravel()) for r, t in zip(rvecs, tvecs, strict=True)]
+        poses = []
+        for R, t in candidates:
+            body2cam = np.eye(4)
+            body2cam[:3, :3], body2cam[:3, 3] = R, t
+            if (transform_points(body2cam, template)[:, 2] > 0).all():
+                poses.append(gtsam.Pose3(invert_transform(body2cam)))
+        return poses
+
     def _initialize(self) -> int:
         """Batch-solve the buffered frames (Levenberg-Marquardt) and seed the smoother with them.
 
         Linearising the first frames at a single-frame triangulation would freeze its depth error
-        into the marginals of the fixed-lag smoother; a small batch first avoids that.
+        into the marginals of the fixed-lag smoother; a small batch first avoids that. Each
+        candidate initial pose is solved; the one with the lowest final error wins.
         """
         cfg = self.config
         buffer, self._init_buffer = self._init_buffer, []
         template = self.learned_shape if self.learned_shape is not None else mean_shape(cfg.anthropometry_group)
-        P = np.stack([pts.P_cam for _, pts in buffer])
-        seen = (~np.isnan(P[..., 0])).any(axis=0)
-        median = np.nanmedian(np.where(seen[None, :, None], P, 0.0), axis=0)
-        A, B = template[seen], median[seen]
-        R = kabsch(A - A.mean(axis=0), B - B.mean(axis=0))
-        body2cam = np.eye(4)
-        body2cam[:3, :3], body2cam[:3, 3] = R, B.mean(axis=0) - R @ A.mean(axis=0)
-        self._pose = gtsam.Pose3(invert_transform(body2cam))
+        candidates = self._initial_poses(buffer, template)
+        if not candidates:
+            raise RuntimeError("no initial pose: too few keypoints in the buffered frames")
+        self._pose = candidates[0]
         self._landmarks, self._scale = template.copy(), torso_length(template)
         self._velocity = np.zeros(6)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
@@ -454,7 +487,14 @@ class Tracker:
             poses.append((i, frame.t_s))
         params = gtsam.LevenbergMarquardtParams()
         params.setMaxIterations(cfg.init_iterations)
-        values = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
+        solutions = []
+        for pose in candidates:
+            start = gtsam.Values(values)
+            for i, _ in poses:
+                start.update(keys.pose(i), pose)
+            result = gtsam.LevenbergMarquardtOptimizer(graph, start, params).optimize()
+            solutions.append((graph.error(result), result))
+        values = min(solutions, key=lambda s: s[0])[1]
         t_last = buffer[-1][0].t_s
         self._stamp(stamps, poses, t_last)
         self._initialized = True
@@ -463,7 +503,7 @@ class Tracker:
         for i, t in poses[:-1]:
             self._record_history(t, i, "initializing", ())
         self.stats["initializations"] += 1
-        log.info("t=%.3f s: initialised from %d frames", t_last, len(buffer))
+        log.info("t=%.3f s: initialised from %d frames (%d candidate poses)", t_last, len(buffer), len(candidates))
         return poses[-1][0]
 
     # ---- graph building ---------------------------------------------------------------------

@@ -47,8 +47,9 @@ class DetectorModel:
     occluded_max_likelihood : float
         Its likelihood is uniform on [0, this].
     side_on_cos : float
-        Side-on when |cos| of the angle between the chest normal and the direction to the camera
-        is below this: the far shoulder and hip are occluded.
+        Side-on when the body's left-right axis is within acos(sqrt(1 - side_on_cos^2)) of the
+        direction to the camera (for an upright diver: |cos| of the angle between the chest
+        normal and that direction below this): the far shoulder and hip are occluded.
     away_cos : float
         Facing away when that cosine is below ``-away_cos``: the nose bridge is occluded.
     """
@@ -96,7 +97,7 @@ def self_occlusion(body2cam: np.ndarray, model: DetectorModel) -> np.ndarray:
     facing = R[:, 2] @ to_camera  # cos between the chest normal and the direction to the camera
     right_toward = R[:, 0] @ to_camera  # body x points to the diver's right
     visible = np.ones(N_KEYPOINTS, dtype=bool)
-    if abs(facing) < model.side_on_cos:
+    if abs(right_toward) > np.sqrt(1.0 - model.side_on_cos**2):
         visible[list(_LEFT_SIDE if right_toward > 0 else _RIGHT_SIDE)] = False
     if facing < -model.away_cos:
         visible[NOSE_BRIDGE] = False

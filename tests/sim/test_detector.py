@@ -51,7 +51,14 @@ def test_nan_pixels_stay_nan():
 
 @pytest.mark.parametrize(
     ("pose", "hidden"),
-    [("upright_facing", []), ("upright_away", [0]), ("side_on", [2, 4]), ("inverted_facing", [])],
+    [
+        ("upright_facing", []),
+        ("upright_away", [0]),
+        ("side_on", [2, 4]),
+        ("inverted_facing", []),
+        ("prone_facing", []),
+        ("prone_away", []),
+    ],
 )
 def test_self_occlusion(pose, hidden):
     vis = self_occlusion(canonical_body2cam(pose, 2.0), DetectorModel())
