@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from f2f_track.errors import KeypointError
+from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.keypoints import LEFT_HIP, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
 
 __all__ = [
@@ -131,8 +131,9 @@ def facing_body2cam(P_body, standoff_m: float, anchor: str = "centroid") -> np.n
     Raises
     ------
     ValueError
-        Non-positive or non-finite standoff, unknown anchor, or a standoff that puts a keypoint
-        at or behind the camera.
+        Non-positive or non-finite standoff, or unknown anchor.
+    GeometryError
+        The standoff puts a keypoint of this shape at or behind the camera.
     """
     P_body = _points(P_body)
     check_standoff(standoff_m)
@@ -143,7 +144,7 @@ def facing_body2cam(P_body, standoff_m: float, anchor: str = "centroid") -> np.n
     offset = FACING_ROTATION @ P_body[NOSE_BRIDGE] if anchor == "nose_bridge" else np.zeros(3)
     T[:3, 3] = np.array([0.0, 0.0, standoff_m]) - offset
     if (transform_points(T, P_body)[:, 2] <= 0.0).any():
-        raise ValueError(f"standoff_m = {standoff_m} m puts keypoints at or behind the camera")
+        raise GeometryError(f"standoff_m = {standoff_m} m puts keypoints of this shape at or behind the camera")
     return T
 
 

@@ -30,6 +30,30 @@ def _demo(args) -> None:
         )
 
 
+def _bench(args) -> None:
+    from f2f_track.bench import bench_tracker
+    from f2f_track.demo import DEFAULT_RIG
+    from f2f_track.rig import StereoRig
+
+    rig = StereoRig.load(args.rig or DEFAULT_RIG)
+    total = int(args.duration_s * args.rate_hz)
+
+    def progress(done: int) -> None:
+        print(f"\r  {done}/{total} frames", end="", file=sys.stderr, flush=True)
+
+    r = bench_tracker(rig, args.duration_s, args.rate_hz, args.sigma_px, args.batch_s, not args.no_covariance,
+                      progress=progress)  # fmt: skip
+    print(file=sys.stderr)
+    print(f"tracker bench: {r.frames} frames ({r.duration_s:.0f} s at {args.rate_hz} Hz), sigma {args.sigma_px} px, "
+          f"covariance {'on' if r.covariance else 'off'}, rig {rig.size[0]}x{rig.size[1]}")  # fmt: skip
+    print(f"  update()      median {r.median_ms:7.3f} ms   p99 {r.p99_ms:7.3f} ms")
+    print(f"  floor (bare)  median {r.floor_median_ms:7.3f} ms   p99 {r.floor_p99_ms:7.3f} ms")
+    print(f"  ratio         median {r.median_ms / r.floor_median_ms:7.1f} x     p99 {r.p99_ms / r.floor_p99_ms:7.1f} x")
+    print(f"  memory        RSS {r.rss_start_mb:.1f} MiB after the window filled, {r.rss_end_mb:.1f} MiB at the end "
+          f"(growth {r.rss_end_mb - r.rss_start_mb:+.1f} MiB), peak {r.peak_rss_mb:.1f} MiB")  # fmt: skip
+    print(f"  batch smooth  {r.batch_frames} frames at {r.batch_fps:.0f} frames/s")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
@@ -42,6 +66,16 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     demo.add_argument("--seed", type=int, default=0, help="random seed")
     demo.set_defaults(func=_demo)
+    bench = sub.add_parser("bench", help="benchmarks that print figures")
+    bench_sub = bench.add_subparsers(dest="target", required=True)
+    bt = bench_sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
+    bt.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    bt.add_argument("--duration-s", type=float, default=3600.0, help="length of the generated log, seconds")
+    bt.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
+    bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels")
+    bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
+    bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
+    bt.set_defaults(func=_bench)
     return ap
 
 

@@ -6,7 +6,7 @@ line and exit code 1; anything else keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["F2FError", "CalibrationError", "KeypointError", "LogFormatError"]
+__all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError"]
 
 
 class F2FError(Exception):
@@ -35,6 +35,11 @@ class CalibrationError(F2FError):
 
 class KeypointError(F2FError, ValueError):
     """A keypoint array has the wrong shape or impossible values; the message names the index."""
+
+
+class GeometryError(F2FError, ValueError):
+    """An estimated body cannot be placed as asked (e.g. a shape so large that keypoints would be
+    behind the camera at the standoff); the estimate is dropped, the stream goes on."""
 
 
 class LogFormatError(F2FError):

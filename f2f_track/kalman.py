@@ -17,7 +17,7 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 from f2f_track.body import body_frame, check_standoff, invert_transform, transform_points
-from f2f_track.errors import KeypointError
+from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import FrameGate
 from f2f_track.keypoints import N_KEYPOINTS
@@ -183,7 +183,11 @@ class KalmanBaseline:
             log.debug("t=%.3f s: no estimate (%s)", t_s, exc)
             return None
         shape = transform_points(invert_transform(body2cam), P)
-        sp = setpoint(shape, self.rig.left, self.config.standoff_m)
+        try:
+            sp = setpoint(shape, self.rig.left, self.config.standoff_m)
+        except GeometryError as exc:
+            log.debug("t=%.3f s: no estimate (%s)", t_s, exc)
+            return None
         return Estimate(
             t_s=t_s, status=status, body2cam=body2cam, shape_body=shape, setpoint_px=sp.px,
             setpoint_norm=sp.norm, setpoint_depth_m=sp.depth_m, features_px=self.rig.left.project(P),

@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 
 from f2f_track.body import body_frame, check_standoff, invert_transform, transform_points
-from f2f_track.errors import KeypointError
+from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.keypoints import check_detections
 from f2f_track.rig import StereoRig
@@ -56,8 +56,9 @@ def per_frame_setpoint(
     Returns
     -------
     Estimate or None
-        None when any keypoint is unusable in either view, or the torso is degenerate (the
-        reason is logged at DEBUG level). ``covariance`` is None.
+        None when any keypoint is unusable in either view, the torso is degenerate, or the
+        triangulated body is too large to place at the standoff (the reason is logged at DEBUG
+        level). ``covariance`` is None.
 
     Raises
     ------
@@ -77,7 +78,11 @@ def per_frame_setpoint(
         log.debug("t=%.3f s: no per-frame estimate (%s)", t_s, exc)
         return None
     shape_body = transform_points(invert_transform(body2cam), pts.P_cam)
-    sp = setpoint(shape_body, rig.left, standoff_m, anchor)
+    try:
+        sp = setpoint(shape_body, rig.left, standoff_m, anchor)
+    except GeometryError as exc:  # a wildly wrong depth makes a body too large to place
+        log.debug("t=%.3f s: no per-frame estimate (%s)", t_s, exc)
+        return None
     features = check_detections(left, "left")[:, :2]
     return Estimate(
         t_s=t_s, status="tracking", body2cam=body2cam, shape_body=shape_body,

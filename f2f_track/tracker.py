@@ -34,7 +34,7 @@ import numpy as np
 
 from f2f_track.anthropometry import mean_shape, ratio_priors, torso_length
 from f2f_track.body import body_frame, check_standoff, invert_transform, kabsch, transform_points
-from f2f_track.errors import KeypointError
+from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import Frame, FrameGate
 from f2f_track.graph import factors, keys, noise
@@ -303,7 +303,7 @@ class Tracker:
             return None
         try:
             return self._update(frame)
-        except (RuntimeError, KeypointError) as exc:  # a numerical failure must not stop the loop
+        except (RuntimeError, KeypointError, GeometryError) as exc:  # a numerical failure must not stop the loop
             self.stats["solver_failures"] += 1
             log.warning("t=%.3f s: update failed (%s); re-initialising at the next frame", frame.t_s, exc)
             shape = self.learned_shape

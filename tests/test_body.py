@@ -105,3 +105,12 @@ def test_invert_transform(rng):
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = _random_rotation(rng), rng.normal(size=3)
     np.testing.assert_allclose(invert_transform(T) @ T, np.eye(4), atol=1e-12)
+
+
+def test_shape_too_large_for_the_standoff_is_a_geometry_error():
+    from f2f_track import GeometryError
+
+    shape = mean_shape()
+    shape[5, 2] += 3.0  # a keypoint 3 m in front of the chest: behind the camera when facing it
+    with pytest.raises(GeometryError, match="behind the camera"):
+        facing_body2cam(shape, 2.0)

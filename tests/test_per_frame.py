@@ -68,3 +68,15 @@ def test_bad_input(paper_rig):
         per_frame_setpoint(paper_rig, left, right)
     with pytest.raises(ValueError, match="standoff_m"):
         per_frame_setpoint(paper_rig, right, right, standoff_m=-2.0)
+
+
+def test_absurd_depth_gives_none_not_an_exception(paper_rig):
+    """A nose bridge mismatched to 0.5 m on a diver at 5 m makes a body that cannot be placed
+    facing the camera at 2 m (its nose would be behind the camera): no estimate, no crash."""
+    P = transform_points(canonical_body2cam("upright_facing", 5.0), mean_shape())
+    left, right = project_stereo(paper_rig, P)
+    P_near = P.copy()
+    P_near[0] *= 0.5 / P[0, 2]  # same left pixel, near along its ray
+    right[0] = project_stereo(paper_rig, P_near)[1][0]
+    assert per_frame_setpoint(paper_rig, left, right, standoff_m=5.0) is not None
+    assert per_frame_setpoint(paper_rig, left, right, depth_range_m=(0.2, 30.0)) is None

@@ -56,24 +56,26 @@ def torso_scale_factor(
     return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(1), [key_neck, key_lh, key_rh, key_s], error)
 
 
-_I6 = np.eye(6)
-
-
 def constant_velocity_error(Xa: gtsam.Pose3, Va, Xb: gtsam.Pose3, Vb, dt: float):
     """Residual (12,) of the constant-velocity model and its Jacobians wrt Xa, Va, Xb, Vb.
 
-    ``Xb ~ Xa * Exp(Va * dt)`` (twist in Xa's local tangent, rotation first) and ``Vb ~ Va``.
+    ``Log(Xa^-1 Xb) = Va dt`` (the relative motion in Xa's tangent, rotation first) and
+    ``Vb = Va``. Defining the model in the tangent space keeps the Python factor to two GTSAM
+    calls; it is zero exactly when ``Xb = Xa Exp(Va dt)``.
     """
-    H_E, H_pa, H_pE, H_Dp, H_Db, H_log = (np.zeros((6, 6), order="F") for _ in range(6))
-    pred = Xa.compose(gtsam.Pose3.Expmap(np.asarray(Va) * dt, H_E), H_pa, H_pE)
-    e_pose = gtsam.Pose3.Logmap(pred.between(Xb, H_Dp, H_Db), H_log)
-    A = H_log @ H_Dp
-    J_Xa, J_Va, J_Xb, J_Vb = (np.zeros((12, 6)) for _ in range(4))
-    J_Xa[:6] = A @ H_pa
-    J_Va[:6], J_Va[6:] = A @ H_pE @ H_E * dt, -_I6
-    J_Xb[:6] = H_log @ H_Db
-    J_Vb[6:] = _I6
-    return np.concatenate([e_pose, np.asarray(Vb) - np.asarray(Va)]), J_Xa, J_Va, J_Xb, J_Vb
+    H_a, H_b, H_log = (np.zeros((6, 6), order="F") for _ in range(3))
+    log = gtsam.Pose3.Logmap(Xa.between(Xb, H_a, H_b), H_log)
+    Va, Vb = np.asarray(Va), np.asarray(Vb)
+    r = np.empty(12)
+    r[:6], r[6:] = log - Va * dt, Vb - Va
+    J_Xa, J_Xb = np.zeros((12, 6)), np.zeros((12, 6))
+    J_Xa[:6], J_Xb[:6] = H_log @ H_a, H_log @ H_b
+    return r, J_Xa, _J_VA * dt + _J_VA_VEL, J_Xb, _J_VB
+
+
+_J_VA = np.vstack([-np.eye(6), np.zeros((6, 6))])
+_J_VA_VEL = np.vstack([np.zeros((6, 6)), -np.eye(6)])
+_J_VB = np.vstack([np.zeros((6, 6)), np.eye(6)])
 
 
 def constant_velocity_factor(
