@@ -13,21 +13,25 @@ __all__ = ["main"]
 
 
 def _demo(args) -> None:
-    from f2f_track.demo import DEFAULT_RIG, run_per_frame_demo
+    from f2f_track.demo import DEFAULT_RIG, run_demo
     from f2f_track.rig import StereoRig
 
     rig = StereoRig.load(args.rig or DEFAULT_RIG)
-    print(f"per-frame method (Kutzke et al. 2024), rig {args.rig or DEFAULT_RIG.name}: {rig.size[0]}x{rig.size[1]} px, "
-          f"baseline {rig.baseline_m * 100:.1f} cm; diver swaying at {args.distance_m} m, "
-          f"standoff {args.standoff_m} m, {args.duration_s} s at {args.rate_hz} Hz")  # fmt: skip
-    header = ("sigma_px", "frames", "avail", "summed setpoint err px: mean +- std", "median", "rot err deg")
-    print(" ".join(f"{h:>{w}}" for h, w in zip(header, (8, 6, 6, 36, 8, 11), strict=True)))
-    for r in run_per_frame_demo(rig, duration_s=args.duration_s, rate_hz=args.rate_hz,
-                                distance_m=args.distance_m, standoff_m=args.standoff_m, seed=args.seed):  # fmt: skip
-        print(
-            f"{r.sigma_px:8.1f} {r.frames:6d} {r.available / r.frames:6.1%} "
-            f"{r.err_mean_px:25.2f} +- {r.err_std_px:8.2f} {r.err_median_px:8.2f} {r.rot_median_deg:11.2f}"
-        )
+    print(f"f2f_track demo: rig {args.rig or DEFAULT_RIG.name} ({rig.size[0]}x{rig.size[1]} px, baseline "
+          f"{rig.baseline_m * 100:.1f} cm), standoff {args.standoff_m} m, {args.duration_s:.0f} s per scenario; "
+          "detector: Gaussian noise, 4% outliers, 2% label swaps, 3% dropouts, self-occlusion")  # fmt: skip
+    print("summed setpoint error: the paper's metric, px, frames after the first second with an estimate")
+    cols = ("scenario", "sigma", "method", "avail", "mean +- std", "median", "rot deg", "pos m", "ms")
+    widths = (-16, 5, -10, 6, 22, 8, 7, 6, 6)
+    print(" ".join(f"{c:<{-w}}" if w < 0 else f"{c:>{w}}" for c, w in zip(cols, widths, strict=True)))
+    for r in run_demo(rig, duration_s=args.duration_s, standoff_m=args.standoff_m, seed=args.seed):
+        for s in r.summaries:
+            print(f"{r.scenario:16} {r.sigma_px:5.0f} {s.method:10} {s.availability:6.1%} "
+                  f"{s.err_mean_px:10.1f} +- {s.err_std_px:9.1f} {s.err_median_px:8.1f} {s.rot_median_deg:7.1f} "
+                  f"{s.pos_median_m:6.3f} {s.latency_median_ms:6.2f}")  # fmt: skip
+        tracker, per_frame = r.summaries[0], r.summaries[-1]
+        ratio = per_frame.err_median_px / tracker.err_median_px, per_frame.err_std_px / tracker.err_std_px
+        print(f"{'':16} {'':5} {'ratio':10} per-frame / tracker: median {ratio[0]:.0f}x, std {ratio[1]:.0f}x")
 
 
 def _bench(args) -> None:
@@ -58,11 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
     sub = ap.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="run the methods on a generated sequence and print their errors")
+    demo = sub.add_parser("demo", help="the methods side by side on generated scenarios with ground truth")
     demo.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
-    demo.add_argument("--duration-s", type=float, default=20.0, help="sequence length, seconds")
-    demo.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
-    demo.add_argument("--distance-m", type=float, default=2.5, help="diver's distance from the camera, metres")
+    demo.add_argument("--duration-s", type=float, default=20.0, help="length of each scenario, seconds")
     demo.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     demo.add_argument("--seed", type=int, default=0, help="random seed")
     demo.set_defaults(func=_demo)

@@ -3,20 +3,22 @@
 import pytest
 
 from f2f_track.cli import main
-from f2f_track.demo import run_per_frame_demo
+from f2f_track.demo import run_demo
 
 
-def test_demo_errors_grow_with_noise(paper_rig):
-    rows = run_per_frame_demo(paper_rig, sigmas_px=(0.0, 2.0, 10.0), duration_s=4.0)
-    assert rows[0].available == rows[0].frames and rows[0].err_median_px < 1e-6
-    assert 1.0 < rows[1].err_median_px < rows[2].err_median_px
-    assert rows[2].available < rows[1].available
+def test_demo_tracker_beats_per_frame(paper_rig):
+    (r,) = run_demo(paper_rig, scenarios=("station_keeping",), sigmas_px=(10.0,), duration_s=6.0)
+    tracker, kalman, per_frame = r.summaries
+    assert (tracker.method, per_frame.method) == ("tracker", "per-frame")
+    assert tracker.availability > 0.99 > per_frame.availability
+    assert tracker.err_median_px < kalman.err_median_px < per_frame.err_median_px
 
 
 def test_demo_prints_table(capsys):
-    assert main(["demo", "--duration-s", "2"]) == 0
-    out = capsys.readouterr().out
-    assert "summed setpoint err px" in out and len(out.strip().splitlines()) == 5
+    assert main(["demo", "--duration-s", "3"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert "summed setpoint error" in out[1] and len(out) == 3 + 4 * 4
+    assert sum(line.split()[2] == "tracker" for line in out[3:]) == 4
 
 
 def test_package_error_is_one_line(capsys, tmp_path):
