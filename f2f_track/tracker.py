@@ -149,7 +149,7 @@ class TrackerConfig:
     body_trans_sigma_m_per_sqrt_s: float = 0.4
     shape_epoch_s: float = 2.0
     torso_drift_m_per_sqrt_s: float = 0.003
-    head_drift_m_per_sqrt_s: float = 0.05
+    head_drift_m_per_sqrt_s: float = 0.01
     ratio_spread: float = 1.0
     anthropometry_group: str = "pooled"
     shape_prior_sigma_m: float = 0.3
