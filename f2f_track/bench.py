@@ -132,3 +132,29 @@ def bench_tracker(
         rss_end_mb=float(rss_end), peak_rss_mb=float(peak), batch_frames=n_batch, batch_fps=float(batch_fps),
         covariance=covariance,
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class AccuracyRow:
+    """One scenario at one noise level: every method's summary, and the tracker's batch median."""
+
+    scenario: str
+    sigma_px: float
+    summaries: tuple  # Summary per method, in evaluation.METHODS order
+    batch_median_px: float
+
+
+def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standoff_m: float = 2.0) -> list[AccuracyRow]:
+    """All scenarios of :data:`~f2f_track.sim.scenarios.SCENARIOS` with the default detector
+    model (outliers, swaps, dropouts, occlusion) at each noise level; the tracker also in batch."""
+    from f2f_track.evaluation import METHODS, run_method, summarize
+
+    rows = []
+    for sigma in sigmas_px:
+        for name in SCENARIOS:
+            sc = make_scenario(name, rig, DetectorModel(sigma_px=sigma), seed=seed)
+            runs = {m: run_method(m, sc, standoff_m, sigma, batch=(m == "tracker")) for m in METHODS}
+            b = runs["tracker"].batch_setpoint_err_px[sc.t_s >= 1.0]
+            rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
+                                    float(np.median(b[np.isfinite(b)]))))  # fmt: skip
+    return rows

@@ -58,6 +58,28 @@ def _bench(args) -> None:
     print(f"  batch smooth  {r.batch_frames} frames at {r.batch_fps:.0f} frames/s")
 
 
+def _bench_accuracy(args) -> None:
+    from f2f_track.bench import bench_accuracy
+    from f2f_track.demo import DEFAULT_RIG
+    from f2f_track.rig import StereoRig
+
+    rig = StereoRig.load(args.rig or DEFAULT_RIG)
+    print(f"accuracy bench: rig {rig.size[0]}x{rig.size[1]} px, standoff {args.standoff_m} m, seed {args.seed}; "
+          "4% outliers, 2% swaps, 3% dropouts, self-occlusion; frames after the first second")  # fmt: skip
+    print("summed setpoint error (px): median, std; rot/pos: median body-frame errors (deg, m)")
+    print(f"{'sigma':>5} {'scenario':16} {'method':10} {'avail':>7} {'median':>8} {'std':>10} {'rot':>6} {'pos':>6}"
+          f" {'ms med':>7} {'ms p99':>7}")  # fmt: skip
+    for r in bench_accuracy(rig, args.sigma_px, args.seed, args.standoff_m):
+        for s in r.summaries:
+            print(f"{r.sigma_px:5.0f} {r.scenario:16} {s.method:10} {s.availability:7.1%} {s.err_median_px:8.1f} "
+                  f"{s.err_std_px:10.1f} {s.rot_median_deg:6.1f} {s.pos_median_m:6.3f} {s.latency_median_ms:7.2f} "
+                  f"{s.latency_p99_ms:7.2f}")  # fmt: skip
+        t, pf = r.summaries[0], r.summaries[-1]
+        print(f"{'':5} {'':16} {'ratios':10} per-frame/tracker median {pf.err_median_px / t.err_median_px:.1f}x, "
+              f"std {pf.err_std_px / t.err_std_px:.1f}x; tracker causal/batch median "
+              f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
@@ -78,6 +100,12 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.set_defaults(func=_bench)
+    ba = bench_sub.add_parser("accuracy", help="every method on every scenario against ground truth")
+    ba.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
+    ba.add_argument("--seed", type=int, default=1, help="scenario seed")
+    ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    ba.set_defaults(func=_bench_accuracy)
     return ap
 
 
