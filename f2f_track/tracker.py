@@ -1,18 +1,20 @@
 """The probabilistic diver tracker: a fixed-lag factor graph over the diver's body frame.
 
 Unknowns (keys in :mod:`f2f_track.graph.keys`): per frame the left camera's pose in the model
-body frame (``camL2model``, Pose3); per shape epoch the six keypoints in that frame (Point3) and a
-latent body scale (the torso length). Factors, all GTSAM built-ins but the ratio prior:
+body frame (``camL2model``, Pose3), its twist, and the nose bridge (the head moves); per shape
+epoch the five torso keypoints (Point3); per track a latent body scale (the torso length).
+Factors, GTSAM built-ins but for the constant-velocity and ratio factors (Python, Jacobians
+tested against numerical derivatives):
 
-- a stereo factor (rectified ``uL, uR, v``) per keypoint seen in both views, a projection factor
-  per keypoint seen in one view only; noise ``sigma_px / likelihood**likelihood_power``, robust
+- a stereo factor (rectified ``uL, uR, v``) per keypoint usable in both views, a projection
+  factor per keypoint usable in one; noise ``sigma_px / likelihood**likelihood_power``, robust
   kernel;
-- a random-walk motion prior between consecutive poses, scaled by the time between them, for a
-  diver that turns about its own origin and translates;
-- shape epochs linked by slow random walks (the head faster than the torso), so divers may
-  bend and nod;
+- constant-velocity motion between consecutive frames, its noise a white-noise acceleration of
+  the diver about and along its own axes over the time between them (drops and jitter);
+- torso epochs linked by slow random walks, the head by a per-frame random walk;
 - anthropometric ratio priors (ANSUR II) on shoulder width, hip width and neck-to-nose-bridge
-  distance relative to the latent torso length, which stereo determines.
+  distance relative to the latent torso length, once per track; stereo determines the scale;
+- a gauge fixed on the shape itself.
 
 Before measurements go in, each view's detections are compared with the prediction: a left/right
 label swap (shoulders or hips) is corrected and flagged, a detection far from the prediction is
