@@ -139,7 +139,7 @@ class TrackerConfig:
     likelihood_power: float = 0.5
     robust_kernel: str = "cauchy"
     robust_k: float = 3.0
-    lag_s: float = 3.0
+    lag_s: float = 2.0
     relinearize_skip: int = 1
     relinearize_threshold: float = 0.01
     motion_model: str = "constant_velocity"
