@@ -266,6 +266,7 @@ class Tracker:
         params = gtsam.ISAM2Params()
         params.relinearizeSkip = self.config.relinearize_skip
         params.setRelinearizeThreshold(self.config.relinearize_threshold)
+        params.findUnusedFactorSlots = True  # else every marginalised factor leaves a slot, and updates slow down
         self._smoother = gtsam.IncrementalFixedLagSmoother(self.config.lag_s, params)
         self._initialized = False
         self._pose: gtsam.Pose3 | None = None  # latest camL2model
