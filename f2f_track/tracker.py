@@ -82,6 +82,9 @@ class TrackerConfig:
         ``"cauchy"``, ``"huber"`` or ``"none"``; kernel width in sigmas.
     lag_s : float
         Fixed-lag smoother window, seconds.
+    relinearize_skip, relinearize_threshold : int, float
+        iSAM2 checks for relinearisation every this many updates, of variables whose update
+        exceeds this (tangent norm); frequent relinearisation matters at 10 px noise.
     motion_model : str
         ``"constant_velocity"`` (pose and twist per frame, white-noise acceleration) or
         ``"random_walk"`` (pose only; cheaper, but with a nearly free depth per frame it lets
