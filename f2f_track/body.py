@@ -35,6 +35,11 @@ FACING_ROTATION.setflags(write=False)
 _DEGENERATE = 1e-9  # m^2 (cross products) and m (hip offset): below this the frame is undefined
 
 
+def cross(a, b) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross costs ~20 us a call; this ~1.5 us)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _points(P) -> np.ndarray:
     P = np.asarray(P, dtype=np.float64)
     if P.shape != (N_KEYPOINTS, 3):
@@ -55,7 +60,7 @@ def alignment_vector(P) -> np.ndarray:
     """
     P = _points(P)
     ls, rs, lh, rh, n = P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP], P[NECK]
-    m = 0.5 * (np.cross(ls - lh, n - lh) + np.cross(n - rh, rs - rh))
+    m = 0.5 * (cross(ls - lh, n - lh) + cross(n - rh, rs - rh))
     norm = np.linalg.norm(m)
     if norm < _DEGENERATE:
         raise KeypointError(f"degenerate torso: the cross products cancel (|mean| = {norm:.3g} m^2)")
@@ -88,7 +93,7 @@ def body_frame(P) -> np.ndarray:
         raise KeypointError("degenerate torso: the hip midpoint lies on the alignment vector through the centroid")
     y /= norm
     T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = np.cross(y, z), y, z, origin
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = cross(y, z), y, z, origin
     return T
 
 

@@ -35,7 +35,7 @@ import gtsam
 import numpy as np
 
 from f2f_track.anthropometry import mean_shape, ratio_priors, torso_length
-from f2f_track.body import body_frame, check_standoff, invert_transform, kabsch, transform_points
+from f2f_track.body import body_frame, check_standoff, cross, invert_transform, kabsch, transform_points
 from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import Frame, FrameGate
@@ -572,7 +572,7 @@ class Tracker:
         pose covariance is then the camera's relative to the diver's body, as it should be."""
         L = self._landmarks
         u = (L[LEFT_HIP] - L[NECK]) / np.linalg.norm(L[LEFT_HIP] - L[NECK])
-        n = np.cross(u, L[RIGHT_SHOULDER] - L[NECK])
+        n = cross(u, L[RIGHT_SHOULDER] - L[NECK])
         n /= np.linalg.norm(n)
         tight, loose = GAUGE_SIGMA_M**2, 1e6
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, NECK), L[NECK], noise.isotropic(3, GAUGE_SIGMA_M)))
