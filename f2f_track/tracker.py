@@ -323,6 +323,7 @@ class Tracker:
             self._lose(frame.t_s)
         flags: list[str] = []
         left, right = frame.left, frame.right
+        self._count_outside(frame.t_s, left, right)
         if self._initialized:
             left, right = self._associate(frame.t_s, left, right, flags)
         pts = triangulate(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
@@ -341,6 +342,17 @@ class Tracker:
             self._last_measured_t = frame.t_s
         status = self._status(frame.t_s, n_meas)
         return self._finish(frame.t_s, status, i, tuple(flags))
+
+    def _count_outside(self, t_s: float, left: np.ndarray, right: np.ndarray) -> None:
+        """Detections outside the image are not used; count and log them (a detector never
+        answers outside its image, so they point at a mismatched rig or a corrupt log)."""
+        for view, det, cam in (("left", left, self.rig.left), ("right", right, self.rig.right)):
+            seen = ~np.isnan(det).any(axis=1)
+            outside = np.flatnonzero(seen)[~cam.in_image(det[seen, :2])]
+            if outside.size:
+                self.stats["outside_image"] += int(outside.size)
+                log.info("t=%.3f s: %s view: %s outside the image, not used", t_s, view,
+                         ", ".join(KEYPOINTS[k] for k in outside))  # fmt: skip
 
     def _key(self, k: int, i: int) -> int:
         """Graph key of keypoint k at frame i: the nose bridge moves with the head every frame."""

@@ -135,10 +135,14 @@ def test_bad_frames_are_rejected_and_tracking_continues(paper_rig, clean_scenari
     assert tracker.update(t, sc.left[40], sc.right[40]) is not None
     assert tracker.update(t, sc.left[41], sc.right[41]) is None  # repeated timestamp
     assert tracker.update(sc.t_s[39], sc.left[41], sc.right[41]) is None  # backwards
-    est = _run(tracker, sc, 41, 60)
+    outside = sc.left[41].copy()
+    outside[3, 0] = 900.0  # beyond the 640 px image: that keypoint is not used, the frame is
+    assert tracker.update(sc.t_s[41], outside, sc.right[41]).status == "tracking"
+    assert tracker.stats["outside_image"] == 1
+    est = _run(tracker, sc, 42, 60)
     assert all(e.status == "tracking" and np.isfinite(e.setpoint_px).all() for e in est)
     assert tracker.gate.rejected == {"bad detections": 3, "timestamp not finite": 1, "timestamp not increasing": 2}
-    assert np.nanmax(_errors([None] * 41 + est, sc)[41:60]) < 10.0
+    assert np.nanmax(_errors([None] * 42 + est, sc)[42:60]) < 10.0
 
 
 def test_label_swaps_are_detected_and_corrected(paper_rig, clean_scenario):
