@@ -80,12 +80,16 @@ def _bench_accuracy(args) -> None:
               f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
 
 
+def _add_rig(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
     sub = ap.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="the methods side by side on generated scenarios with ground truth")
-    demo.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    _add_rig(demo)
     demo.add_argument("--duration-s", type=float, default=20.0, help="length of each scenario, seconds")
     demo.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     demo.add_argument("--seed", type=int, default=0, help="random seed")
@@ -93,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks that print figures")
     bench_sub = bench.add_subparsers(dest="target", required=True)
     bt = bench_sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
-    bt.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    _add_rig(bt)
     bt.add_argument("--duration-s", type=float, default=3600.0, help="length of the generated log, seconds")
     bt.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
     bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels")
@@ -101,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.set_defaults(func=_bench)
     ba = bench_sub.add_parser("accuracy", help="every method on every scenario against ground truth")
-    ba.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    _add_rig(ba)
     ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")

@@ -23,7 +23,7 @@ from f2f_track.gate import FrameGate
 from f2f_track.keypoints import N_KEYPOINTS
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
-from f2f_track.stereo import triangulate
+from f2f_track.stereo import triangulate_checked
 
 __all__ = ["KalmanConfig", "KalmanBaseline"]
 
@@ -156,7 +156,7 @@ class KalmanBaseline:
         if self.t_s is not None:
             self._predict(frame.t_s - self.t_s)
         self.t_s = frame.t_s
-        pts = triangulate(self.rig, frame.left, frame.right, self.config.pcutoff)
+        pts = triangulate_checked(self.rig, frame.left, frame.right, self.config.pcutoff)
         if self._correct(pts.P_cam, pts.valid):
             self.last_measured_s = frame.t_s
             status = "tracking"

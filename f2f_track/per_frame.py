@@ -15,7 +15,7 @@ from f2f_track.estimate import Estimate
 from f2f_track.keypoints import check_detections
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
-from f2f_track.stereo import DEPTH_RANGE_M, MAX_EPIPOLAR_PX, triangulate
+from f2f_track.stereo import DEPTH_RANGE_M, MAX_EPIPOLAR_PX, triangulate_checked
 
 __all__ = ["per_frame_setpoint"]
 
@@ -68,7 +68,8 @@ def per_frame_setpoint(
         A standoff that is not a positive distance.
     """
     check_standoff(standoff_m)
-    pts = triangulate(rig, left, right, pcutoff, max_epipolar_px, depth_range_m)
+    left, right = check_detections(left, "left"), check_detections(right, "right")
+    pts = triangulate_checked(rig, left, right, pcutoff, max_epipolar_px, depth_range_m)
     if not pts.valid.all():
         log.debug("t=%.3f s: no per-frame estimate (%s)", t_s, ", ".join(pts.reasons()))
         return None
@@ -83,7 +84,7 @@ def per_frame_setpoint(
     except GeometryError as exc:  # a wildly wrong depth makes a body too large to place
         log.debug("t=%.3f s: no per-frame estimate (%s)", t_s, exc)
         return None
-    features = check_detections(left, "left")[:, :2]
+    features = left[:, :2]
     return Estimate(
         t_s=t_s, status="tracking", body2cam=body2cam, shape_body=shape_body,
         setpoint_px=sp.px, setpoint_norm=sp.norm, setpoint_depth_m=sp.depth_m,

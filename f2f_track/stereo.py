@@ -17,7 +17,7 @@ import numpy as np
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections, detected_mask
 from f2f_track.rig import StereoRig
 
-__all__ = ["PointStatus", "StereoPoints", "triangulate", "MAX_EPIPOLAR_PX", "DEPTH_RANGE_M"]
+__all__ = ["PointStatus", "StereoPoints", "triangulate", "triangulate_checked", "MAX_EPIPOLAR_PX", "DEPTH_RANGE_M"]
 
 #: Largest vertical disagreement (rectified pixels) of one keypoint between the two views. It
 #: catches mismatched or swapped keypoints, not detector noise: at 10 px per-axis noise the
@@ -126,6 +126,19 @@ def triangulate(
         Wrong shape, inf, or likelihood outside [0, 1] (see :func:`check_detections`).
     """
     L, Rd = check_detections(left, "left"), check_detections(right, "right")
+    return triangulate_checked(rig, L, Rd, pcutoff, max_epipolar_px, depth_range_m)
+
+
+def triangulate_checked(
+    rig: StereoRig,
+    L: np.ndarray,
+    Rd: np.ndarray,
+    pcutoff: float = 0.05,
+    max_epipolar_px: float = MAX_EPIPOLAR_PX,
+    depth_range_m: tuple[float, float] = DEPTH_RANGE_M,
+) -> StereoPoints:
+    """:func:`triangulate` for detections already through :func:`check_detections` (the frame
+    gate's output), so the per-frame path checks each array once."""
     sL, sR = _view_status(L, rig.left, pcutoff), _view_status(Rd, rig.right, pcutoff)
     rect = rig.rectification
     uvL = _rectify(rig.left, L, sL == PointStatus.OK, rect.R1, rect.P1)

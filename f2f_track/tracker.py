@@ -54,7 +54,7 @@ from f2f_track.keypoints import (
 )
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
-from f2f_track.stereo import triangulate
+from f2f_track.stereo import triangulate_checked
 
 __all__ = ["TrackerConfig", "Tracker"]
 
@@ -326,7 +326,7 @@ class Tracker:
         self._count_outside(frame.t_s, left, right)
         if self._initialized:
             left, right = self._associate(frame.t_s, left, right, flags)
-        pts = triangulate(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
+        pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
         if not self._initialized:
             return self._buffer_for_init(frame, pts)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
