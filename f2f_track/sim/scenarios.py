@@ -18,14 +18,14 @@ import numpy as np
 
 from f2f_track.anthropometry import segment_stats, shape_from_segments
 from f2f_track.body import body_frame, invert_transform, transform_points
-from f2f_track.keypoints import LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_SHOULDER
+from f2f_track.keypoints import KEYPOINTS, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_SHOULDER
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import canonical_body2cam
 
-__all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "make_scenario", "sample_shape"]
+__all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "Hide", "BoxOccluder", "make_scenario", "sample_shape"]
 
 
 def _rot(axis: int, angle: float) -> np.ndarray:
@@ -35,8 +35,59 @@ def _rot(axis: int, angle: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class Hide:
+    """Keypoints (names of :data:`KEYPOINTS`) hidden in ``views`` from ``t0_s`` to ``t1_s``: a
+    hand in front of a shoulder, a turned head, the whole diver behind a rock."""
+
+    keypoints: tuple[str, ...]
+    t0_s: float
+    t1_s: float
+    views: tuple[str, ...] = ("left", "right")
+
+    def hidden(self, t_s: float, P_cam: np.ndarray, rig: StereoRig) -> tuple[np.ndarray, np.ndarray]:
+        """Masks (6,) of keypoints hidden in the left and the right view at ``t_s``."""
+        mask = np.isin(KEYPOINTS, self.keypoints) & (self.t0_s <= t_s < self.t1_s)
+        return mask & ("left" in self.views), mask & ("right" in self.views)
+
+
+@dataclass(frozen=True)
+class BoxOccluder:
+    """A flat box ``width_m x height_m`` facing the camera at ``depth_m`` (left camera frame),
+    its centre sweeping along x from ``x0_m`` to ``x1_m`` between ``t0_s`` and ``t1_s`` (at
+    height ``y_m``). A keypoint is hidden in a view when that camera's line of sight to it
+    crosses the box, so the two views lose it at slightly different times."""
+
+    depth_m: float = 1.2
+    width_m: float = 0.25
+    height_m: float = 1.5
+    x0_m: float = -0.8
+    x1_m: float = 0.8
+    y_m: float = 0.0
+    t0_s: float = 3.0
+    t1_s: float = 9.0
+
+    def hidden(self, t_s: float, P_cam: np.ndarray, rig: StereoRig) -> tuple[np.ndarray, np.ndarray]:
+        if not self.t0_s <= t_s <= self.t1_s:
+            return np.zeros(N_KEYPOINTS, bool), np.zeros(N_KEYPOINTS, bool)
+        x_c = self.x0_m + (self.x1_m - self.x0_m) * (t_s - self.t0_s) / (self.t1_s - self.t0_s)
+        out = []
+        for centre in (np.zeros(3), -rig.R.T @ rig.T):  # camera centres in the left camera frame
+            s = (self.depth_m - centre[2]) / (P_cam[:, 2] - centre[2])
+            Q = centre + s[:, None] * (P_cam - centre)  # where each line of sight meets the box plane
+            inside = (np.abs(Q[:, 0] - x_c) <= self.width_m / 2) & (np.abs(Q[:, 1] - self.y_m) <= self.height_m / 2)
+            out.append(inside & (P_cam[:, 2] > self.depth_m))
+        return out[0], out[1]
+
+
+@dataclass(frozen=True)
 class ScenarioSpec:
-    """What a scenario does. Angles in radians, distances in metres, times in seconds."""
+    """What a scenario does. Angles in radians, distances in metres, times in seconds.
+
+    ``yaw`` turns the diver about the camera's vertical axis through its own centre;
+    ``robot_yaw_rad`` is the hovering robot's yaw oscillation, which swings the whole scene about
+    the camera; ``occluders`` are :class:`Hide` or :class:`BoxOccluder` (anything with a
+    ``hidden(t_s, P_cam, rig)`` method).
+    """
 
     pose: str = "upright_facing"
     distance_m: float = 2.5
@@ -49,6 +100,9 @@ class ScenarioSpec:
     sway_m: float = 0.15
     nod_rad: float = 0.15
     twist_rad: float = 0.05
+    robot_yaw_rad: float = 0.03
+    robot_yaw_period_s: float = 8.0
+    occluders: tuple = ()
 
 
 def _side_on_yaw(t):
@@ -61,6 +115,11 @@ SCENARIOS: dict[str, ScenarioSpec] = {
     "turning": ScenarioSpec(yaw=lambda t: np.clip(t - 3.0, 0, None) * (2 * np.pi / 24.0), duration_s=30.0),
     "prone": ScenarioSpec(pose="prone_facing", distance_m=2.0, yaw=lambda t: 0.2 * np.sin(2 * np.pi * t / 12.0)),
     "approach": ScenarioSpec(distance=lambda t: np.interp(t, [0, 5, 25, 30], [3.5, 3.5, 1.5, 1.5])),
+    # a box (a fellow diver's tank, a buoy line) sweeps across the torso, then a hand covers the
+    # left shoulder in the left view for 3 s
+    "occluded": ScenarioSpec(
+        occluders=(BoxOccluder(t0_s=4.0, t1_s=12.0), Hide(("left_shoulder",), 16.0, 19.0, ("left",)))
+    ),
 }
 
 
@@ -87,6 +146,13 @@ class Scenario:
     def true_setpoint_px(self, standoff_m: float, anchor: str = "centroid") -> np.ndarray:
         """The setpoint (N, 6, 2) of the true shape of each frame, raw left-image pixels."""
         return np.stack([setpoint(S, self.rig.left, standoff_m, anchor).px for S in self.shape_body])
+
+    def to_log(self, meta: dict | None = None):
+        """The scenario as a :class:`~f2f_track.io.log.Log` with ground truth and its rig."""
+        from f2f_track.io.log import Log
+
+        return Log(self.t_s, self.left, self.right, rig=self.rig, body2cam=self.body2cam,
+                   shape_body=self.shape_body, meta={"scenario": self.name, **(meta or {})})  # fmt: skip
 
 
 def sample_shape(rng: np.random.Generator, group: str | None = None) -> np.ndarray:
@@ -129,7 +195,9 @@ def _pose(spec: ScenarioSpec, t: float, phase: np.ndarray) -> np.ndarray:
     T[:3, :3] = yaw @ wobble @ T[:3, :3]
     w = 2 * np.pi / np.array([16.0, 11.0, 20.0])
     T[:3, 3] += spec.sway_m * np.array([1.0, 0.3, 0.5]) * np.sin(w * t + phase[5:8])
-    return T
+    robot = np.eye(4)  # the robot yaws: the scene turns about the camera
+    robot[:3, :3] = _rot(1, spec.robot_yaw_rad * np.sin(2 * np.pi * t / spec.robot_yaw_period_s + phase[0] + phase[3]))
+    return robot @ T
 
 
 def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorModel | None = None, seed: int = 0,
@@ -151,6 +219,10 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
         T = body_frame(P)
         uv_l, uv_r = (d[:, :2] for d in project_stereo(rig, P))
         vis_l[j] = vis_r[j] = self_occlusion(T, detector)  # the baseline is small: the same occlusions
+        for occluder in spec.occluders:
+            hidden_l, hidden_r = occluder.hidden(t, P, rig)
+            vis_l[j] &= ~hidden_l
+            vis_r[j] &= ~hidden_r
         out["left"][j] = detector.detect(uv_l, vis_l[j], rng, width)
         out["right"][j] = detector.detect(uv_r, vis_r[j], rng, width)
         out["P_cam"][j], body2cam[j] = P, T
