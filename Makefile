@@ -21,4 +21,4 @@ lint: $(BIN)/.installed
 	$(BIN)/ruff check f2f_track tests scripts examples
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache
+	rm -rf $(VENV) build *.egg-info .pytest_cache demo_out

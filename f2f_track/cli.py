@@ -12,26 +12,137 @@ from f2f_track.errors import F2FError
 __all__ = ["main"]
 
 
-def _demo(args) -> None:
-    from f2f_track.demo import DEFAULT_RIG, run_demo
+class _Progress:
+    """A one-line progress bar on stderr for long runs (the library only calls back)."""
+
+    def __init__(self, min_total: int = 1000):
+        self.min_total = min_total
+
+    def __call__(self, label: str, done: int, total: int) -> None:
+        if total < self.min_total:
+            return
+        filled = int(30 * done / total)
+        print(f"\r  {label:10} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total} frames", end="",
+              file=sys.stderr, flush=True)  # fmt: skip
+        if done + 500 >= total:
+            print(file=sys.stderr)
+
+
+def _load_rig(path):
+    from f2f_track.demo import DEFAULT_RIG
     from f2f_track.rig import StereoRig
 
-    rig = StereoRig.load(args.rig or DEFAULT_RIG)
-    print(f"f2f_track demo: rig {args.rig or DEFAULT_RIG.name} ({rig.size[0]}x{rig.size[1]} px, baseline "
-          f"{rig.baseline_m * 100:.1f} cm), standoff {args.standoff_m} m, {args.duration_s:.0f} s per scenario; "
-          "detector: Gaussian noise, 4% outliers, 2% label swaps, 3% dropouts, self-occlusion")  # fmt: skip
-    print("summed setpoint error: the paper's metric, px, frames after the first second with an estimate")
-    cols = ("scenario", "sigma", "method", "avail", "mean +- std", "median", "rot deg", "pos m", "ms")
-    widths = (-16, 5, -10, 6, 22, 8, 7, 6, 6)
+    return StereoRig.load(path or DEFAULT_RIG)
+
+
+def _print_replay(report) -> None:
+    print(f"replay: {report.source}: {report.frames} frames, {report.duration_s:.1f} s; "
+          f"standoff {report.standoff_m} m; scored against the {report.against}, "
+          f"frames after {report.settle_s:g} s")  # fmt: skip
+    print("summed setpoint error (the paper's metric), px; rot/pos: median body-frame error (deg, m)")
+    cols = ("method", "avail", "mean +- std", "median", "rot deg", "pos m", "ms med", "ms p99", "frames/s", "rejected")
+    widths = (-10, 7, 22, 8, 7, 6, 7, 7, 9, 8)
     print(" ".join(f"{c:<{-w}}" if w < 0 else f"{c:>{w}}" for c, w in zip(cols, widths, strict=True)))
-    for r in run_demo(rig, duration_s=args.duration_s, standoff_m=args.standoff_m, seed=args.seed):
-        for s in r.summaries:
-            print(f"{r.scenario:16} {r.sigma_px:5.0f} {s.method:10} {s.availability:6.1%} "
-                  f"{s.err_mean_px:10.1f} +- {s.err_std_px:9.1f} {s.err_median_px:8.1f} {s.rot_median_deg:7.1f} "
-                  f"{s.pos_median_m:6.3f} {s.latency_median_ms:6.2f}")  # fmt: skip
-        tracker, per_frame = r.summaries[0], r.summaries[-1]
-        ratio = per_frame.err_median_px / tracker.err_median_px, per_frame.err_std_px / tracker.err_std_px
-        print(f"{'':16} {'':5} {'ratio':10} per-frame / tracker: median {ratio[0]:.0f}x, std {ratio[1]:.0f}x")
+    for s in report.summaries.values():
+        print(f"{s.method:10} {s.availability:7.1%} {s.err_mean_px:10.1f} +- {s.err_std_px:9.1f} "
+              f"{s.err_median_px:8.1f} {s.rot_median_deg:7.1f} {s.pos_median_m:6.3f} "
+              f"{s.latency_median_ms:7.2f} {s.latency_p99_ms:7.2f} {s.frames_per_s:9.0f} {s.rejected:8d}")  # fmt: skip
+    if "tracker" in report.summaries and "per-frame" in report.summaries:
+        t, pf = report.summaries["tracker"], report.summaries["per-frame"]
+        print(f"per-frame / tracker: median {pf.err_median_px / t.err_median_px:.1f}x, "
+              f"std {pf.err_std_px / t.err_std_px:.1f}x")  # fmt: skip
+
+
+def _replay_one(log, rig, args, out_dir) -> None:
+    from f2f_track.replay import read_reference, replay, write_outputs
+
+    reference = read_reference(args.reference) if getattr(args, "reference", None) else None
+    report = replay(log, rig, args.methods, args.standoff_m, args.sigma_px, reference, progress=_Progress())
+    _print_replay(report)
+    if out_dir is not None:
+        written = write_outputs(report, log, rig, out_dir, plots=not getattr(args, "no_plots", False))
+        print(f"wrote {', '.join(p.name for p in written)} to {out_dir}")
+
+
+def _replay(args) -> None:
+    from f2f_track.errors import LogFormatError
+    from f2f_track.io.deeplabcut import import_dlc_pair
+    from f2f_track.io.log import read_log
+
+    if (args.log is None) == (args.dlc is None):
+        raise LogFormatError("give a LOG or --dlc LEFT RIGHT, not both")
+    if args.log is not None:
+        log = read_log(args.log)
+    else:
+        log = import_dlc_pair(*args.dlc, bodyparts=args.bodyparts, rate_hz=args.rate_hz, timestamps=args.timestamps)
+    if args.rig is None and log.rig is None:
+        raise LogFormatError(f"{log.source}: the log carries no rig; give --rig")
+    rig = _load_rig(args.rig) if args.rig is not None else log.rig
+    if log.rig is not None and args.rig is not None and log.rig.size != rig.size:
+        logging.getLogger(__name__).warning("--rig image size %s differs from the log's %s", rig.size, log.rig.size)
+    _replay_one(log, rig, args, args.out)
+
+
+def _import_dlc(args) -> None:
+    from f2f_track.io.deeplabcut import import_dlc_pair
+    from f2f_track.io.log import write_log
+
+    rig = _load_rig(args.rig) if args.rig is not None else None
+    log = import_dlc_pair(args.left, args.right, args.bodyparts, args.rate_hz, args.timestamps, rig=rig)
+    write_log(args.out, log)
+    print(f"wrote {len(log)} frames ({log.t_s[-1] - log.t_s[0]:.1f} s) to {args.out}")
+
+
+def _simulate(args) -> None:
+    import dataclasses
+
+    from f2f_track.io.log import write_log
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+
+    rig = _load_rig(args.rig)
+    args.out.mkdir(parents=True, exist_ok=True)
+    for name in args.scenarios or list(SCENARIOS):
+        spec = SCENARIOS[name]
+        spec = dataclasses.replace(spec, duration_s=args.duration_s or spec.duration_s, rate_hz=args.rate_hz)
+        sc = make_scenario(spec, rig, DetectorModel(sigma_px=args.sigma_px), seed=args.seed)
+        path = args.out / f"{name}.jsonl"
+        write_log(path, sc.to_log({"sigma_px": args.sigma_px, "seed": args.seed, "rate_hz": args.rate_hz}))
+        print(f"wrote {path}: {sc.t_s.size} frames, {sc.t_s[-1]:.1f} s, sigma {args.sigma_px} px, seed {args.seed}")
+
+
+def _table1(args) -> None:
+    from f2f_track.table1 import DISTANCES_M, PAPER_POSES, run_table1
+
+    rig = _load_rig(args.rig)
+    cells = run_table1(rig, args.sigma_px, args.frames, standoff_m=args.standoff_m, seed=args.seed)
+    print(f"Table I protocol (Kutzke et al. 2024): six poses x {', '.join(f'{d:g}' for d in DISTANCES_M)} m x "
+          f"{args.frames} frames at 15 Hz; rig {rig.size[0]}x{rig.size[1]} px, baseline {rig.baseline_m * 100:.1f} cm; "
+          f"detector sigma {args.sigma_px:g} px with outliers, swaps, dropouts")  # fmt: skip
+    print("summed setpoint error, px: mean +- std over the frames with an estimate (n); ratio = per-frame / tracker")
+    head = "".join(f" | {f'{d:g} m':^38}" for d in DISTANCES_M)
+    print(f"{'pose':16} {'method':9}{head}")
+    for row in PAPER_POSES:
+        mine = [c for c in cells if c.pose == row]
+        pf = "".join(f" | {c.per_frame_mean_px:14.1f} +- {c.per_frame_std_px:12.1f} (n={c.per_frame_frames:2d})"
+                     for c in mine)  # fmt: skip
+        tr = "".join(
+            f" | {c.tracker_mean_px:14.1f} +- {c.tracker_std_px:12.1f} (n={c.tracker_frames:2d})" for c in mine
+        )
+        ratio = "".join(f" | {f'{c.ratio:.1f}x':^38}" for c in mine)
+        print(f"{row:16} {'per-frame':9}{pf}\n{'':16} {'tracker':9}{tr}\n{'':16} {'ratio':9}{ratio}")
+
+
+def _demo(args) -> None:
+    from f2f_track.demo import DEMO_LOGS
+    from f2f_track.io.log import read_log
+
+    print("f2f_track demo: the shipped logs replayed through the tracker, the Kalman baseline and the per-frame "
+          "method (simulated dives with ground truth; `f2f-track simulate` made them)")  # fmt: skip
+    for path in DEMO_LOGS:
+        log = read_log(path)
+        print()
+        _replay_one(log, log.rig, args, args.out / path.stem)
 
 
 def _bench(args) -> None:
@@ -84,16 +195,63 @@ def _add_rig(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
 
 
+def _add_replay_options(parser: argparse.ArgumentParser) -> None:
+    from f2f_track.evaluation import METHODS
+
+    parser.add_argument("--method", dest="methods", choices=(*METHODS, "all"), default="all",
+                        help="which method to run (default: all, side by side)")  # fmt: skip
+    parser.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    parser.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the estimators assume, pixels")
+
+
+def _add_dlc_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--bodyparts", help="bodypart map: 'part=keypoint,...' or a YAML file of part: keypoint")
+    parser.add_argument("--rate-hz", type=float, help="frame rate of the videos, Hz (or --timestamps)")
+    parser.add_argument("--timestamps", type=Path, help="file of one timestamp (s) per frame")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
     sub = ap.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="the methods side by side on generated scenarios with ground truth")
-    _add_rig(demo)
-    demo.add_argument("--duration-s", type=float, default=20.0, help="length of each scenario, seconds")
-    demo.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    demo.add_argument("--seed", type=int, default=0, help="random seed")
+    demo = sub.add_parser("demo", help="replay the shipped logs: the side-by-side table and the plots")
+    demo.add_argument("--out", type=Path, default=Path("demo_out"), help="folder for the plots and metrics")
+    _add_replay_options(demo)
     demo.set_defaults(func=_demo)
+    rp = sub.add_parser("replay", help="run the methods side by side on a logged dive and score them")
+    rp.add_argument("log", type=Path, nargs="?", help="an f2f_track log (.jsonl); or use --dlc")
+    _add_rig(rp)
+    rp.add_argument("--dlc", type=Path, nargs=2, metavar=("LEFT", "RIGHT"),
+                    help="DeepLabCut outputs (.csv or .h5) of the left and the right camera")  # fmt: skip
+    _add_dlc_options(rp)
+    rp.add_argument("--reference", type=Path, help="hand-labelled setpoint: six lines 'u_px v_px' (no ground truth)")
+    rp.add_argument("--out", type=Path, help="folder for metrics.json, TUM trajectories and PNG plots")
+    rp.add_argument("--no-plots", action="store_true", help="with --out: metrics and trajectories only")
+    _add_replay_options(rp)
+    rp.set_defaults(func=_replay)
+    im = sub.add_parser("import-dlc", help="convert a DeepLabCut CSV/H5 pair into an f2f_track log")
+    im.add_argument("left", type=Path, help="left camera's DeepLabCut output (.csv or .h5)")
+    im.add_argument("right", type=Path, help="right camera's DeepLabCut output (.csv or .h5)")
+    im.add_argument("--out", type=Path, required=True, help="log to write (.jsonl)")
+    _add_rig(im)
+    _add_dlc_options(im)
+    im.set_defaults(func=_import_dlc)
+    sim = sub.add_parser("simulate", help="write scenario logs with ground truth")
+    sim.add_argument("scenarios", nargs="*", help="scenario names (default: all)")
+    sim.add_argument("--out", type=Path, required=True, help="folder; one <scenario>.jsonl each")
+    _add_rig(sim)
+    sim.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    sim.add_argument("--duration-s", type=float, help="length, seconds (default: the scenario's)")
+    sim.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
+    sim.add_argument("--seed", type=int, default=0, help="random seed")
+    sim.set_defaults(func=_simulate)
+    t1 = sub.add_parser("table1", help="the paper's Table I protocol: per-frame vs tracker")
+    _add_rig(t1)
+    t1.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    t1.add_argument("--frames", type=int, default=50, help="frames per pose and distance")
+    t1.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    t1.add_argument("--seed", type=int, default=0, help="random seed")
+    t1.set_defaults(func=_table1)
     bench = sub.add_parser("bench", help="benchmarks that print figures")
     bench_sub = bench.add_subparsers(dest="target", required=True)
     bt = bench_sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
@@ -118,6 +276,10 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(
         level=logging.DEBUG if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
     )
+    if getattr(args, "methods", None) is not None:
+        from f2f_track.evaluation import METHODS
+
+        args.methods = METHODS if args.methods == "all" else (args.methods,)
     try:
         args.func(args)
     except F2FError as exc:

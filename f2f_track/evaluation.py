@@ -7,18 +7,23 @@ frames after ``settle_s`` (the first second by default).
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from f2f_track.errors import KeypointError
 from f2f_track.kalman import KalmanBaseline
 from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
 from f2f_track.per_frame import per_frame_setpoint
+from f2f_track.rig import StereoRig
 from f2f_track.sim.scenarios import Scenario
 from f2f_track.tracker import Tracker
 
-__all__ = ["METHODS", "FrameMetrics", "Summary", "run_method", "summarize"]
+__all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize"]
+
+log = logging.getLogger(__name__)
 
 METHODS = ("tracker", "kalman", "per-frame")
 
@@ -35,6 +40,8 @@ class FrameMetrics:
     status: np.ndarray
     latency_s: np.ndarray
     batch_setpoint_err_px: np.ndarray | None = None
+    rejected: int = 0  # frames the method refused (bad input), each logged with its reason
+    estimates: tuple | None = None  # the Estimate (or None) of every frame, when asked for
 
 
 @dataclass(frozen=True)
@@ -49,23 +56,40 @@ class Summary:
     pos_median_m: float
     latency_median_ms: float
     latency_p99_ms: float
+    rejected: int = 0
+    frames_per_s: float = float("nan")
 
 
 class _PerFrame:
+    """The published per-frame method behind the trackers' interface; a frame whose arrays are
+    malformed is counted and logged (the method itself raises)."""
+
     def __init__(self, rig, standoff_m):
         self.rig, self.standoff_m = rig, standoff_m
+        self.rejected = 0
 
     def update(self, t_s, left, right):
-        return per_frame_setpoint(self.rig, left, right, self.standoff_m, t_s=t_s)
+        try:
+            return per_frame_setpoint(self.rig, left, right, self.standoff_m, t_s=t_s)
+        except KeypointError as exc:
+            self.rejected += 1
+            log.warning("per-frame: frame at t=%s rejected: %s", t_s, exc)
+            return None
 
 
-def _make(method: str, scenario: Scenario, standoff_m: float, sigma_px: float, **config):
+def _rejected(model) -> int:
+    gate = getattr(model, "gate", None)
+    return int(sum(gate.rejected.values())) if gate is not None else int(model.rejected)
+
+
+def make_method(method: str, rig: StereoRig, standoff_m: float = 2.0, sigma_px: float = 10.0, **config):
+    """A fresh estimator of ``method`` (one of :data:`METHODS`) with ``update(t_s, left, right)``."""
     if method == "tracker":
-        return Tracker(scenario.rig, standoff_m=standoff_m, sigma_px=sigma_px, **config)
+        return Tracker(rig, standoff_m=standoff_m, sigma_px=sigma_px, **config)
     if method == "kalman":
-        return KalmanBaseline(scenario.rig, standoff_m=standoff_m, sigma_px=sigma_px)
+        return KalmanBaseline(rig, standoff_m=standoff_m, sigma_px=sigma_px)
     if method == "per-frame":
-        return _PerFrame(scenario.rig, standoff_m)
+        return _PerFrame(rig, standoff_m)
     raise ValueError(f"method must be one of {METHODS}, got {method!r}")
 
 
@@ -76,31 +100,60 @@ def run_method(method: str, scenario: Scenario, standoff_m: float = 2.0, sigma_p
     ``sigma_px`` is the detector noise the tracker and the Kalman filter assume; ``batch``
     (tracker only) also re-solves the whole scenario offline and scores that.
     """
+    return evaluate(method, scenario.rig, scenario.t_s, scenario.left, scenario.right,
+                    scenario.true_setpoint_px(standoff_m), scenario.body2cam, standoff_m, sigma_px, batch,
+                    **config)  # fmt: skip
+
+
+def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth_body2cam=None,
+             standoff_m: float = 2.0, sigma_px: float = 10.0, batch: bool = False, keep_estimates: bool = False,
+             progress=None, **config) -> FrameMetrics:  # fmt: skip
+    """Run one method over frames and score each against a true setpoint.
+
+    Parameters
+    ----------
+    t_s, left, right : array_like, shapes (N,), (N, 6, 3), (N, 6, 3)
+        The frames, as :meth:`Tracker.update` takes them.
+    truth_px : array_like, shape (N, 6, 2) or (6, 2), optional
+        The true setpoint of each frame (or one for all, e.g. labelled by hand), raw left pixels.
+    truth_body2cam : array_like, shape (N, 4, 4), optional
+        The true body frame; without it the orientation and position errors are NaN.
+    progress : callable, optional
+        Called with the number of frames done every 500 frames.
+    """
     if batch:
         config["keep_history"] = True
-    est_model = _make(method, scenario, standoff_m, sigma_px, **config)
-    truth = scenario.true_setpoint_px(standoff_m)
-    n = scenario.t_s.size
+    model = make_method(method, rig, standoff_m, sigma_px, **config)
+    n = len(t_s)
+    truth = None if truth_px is None else np.broadcast_to(np.asarray(truth_px, dtype=np.float64), (n, 6, 2))
     err, rot, pos, lat = (np.full(n, np.nan) for _ in range(4))
     status = np.full(n, "none", dtype=object)
+    estimates = [None] * n if keep_estimates else None
     for j in range(n):
         t0 = time.perf_counter()
-        est = est_model.update(scenario.t_s[j], scenario.left[j], scenario.right[j])
+        est = model.update(t_s[j], left[j], right[j])
         lat[j] = time.perf_counter() - t0
+        if progress is not None and j % 500 == 0:
+            progress(j)
         if est is None:
             continue
+        if estimates is not None:
+            estimates[j] = est
         status[j] = est.status
-        err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
-        rot[j] = rotation_error_deg(est.body2cam[:3, :3], scenario.body2cam[j, :3, :3])
-        pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - scenario.body2cam[j, :3, 3]))
+        if truth is not None:
+            err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
+        if truth_body2cam is not None:
+            rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
+            pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
     batch_err = None
-    if batch:
+    if batch and truth is not None:
         batch_err = np.full(n, np.nan)
-        index = {t: j for j, t in enumerate(scenario.t_s)}
-        for est in est_model.smooth():
+        index = {float(t): j for j, t in enumerate(t_s)}
+        for est in model.smooth():
             j = index[est.t_s]
             batch_err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
-    return FrameMetrics(method, scenario.t_s, err, rot, pos, status, lat, batch_err)
+    return FrameMetrics(method, np.asarray(t_s, dtype=np.float64), err, rot, pos, status, lat, batch_err,
+                        _rejected(model), None if estimates is None else tuple(estimates))  # fmt: skip
 
 
 def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
@@ -116,4 +169,5 @@ def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
         stat(np.median, m.rot_err_deg[after][np.isfinite(m.rot_err_deg[after])]),
         stat(np.median, m.pos_err_m[after][np.isfinite(m.pos_err_m[after])]),
         float(np.median(m.latency_s) * 1e3), float(np.percentile(m.latency_s, 99) * 1e3),
+        m.rejected, float(m.latency_s.size / m.latency_s.sum()) if m.latency_s.size else float("nan"),
     )  # fmt: skip

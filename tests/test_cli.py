@@ -1,28 +1,111 @@
-"""The command line: output of the demo and one-line errors."""
+"""The command line: demo, replay (logs and DeepLabCut pairs), simulate, table1, one-line errors.
 
+Assumptions: logs written by `f2f-track simulate` carry their rig and ground truth; the shipped
+demo logs are in examples/data/.
+"""
+
+import json
+
+import numpy as np
 import pytest
 
 from f2f_track.cli import main
-from f2f_track.demo import run_demo
+from f2f_track.demo import DEMO_LOGS
+from f2f_track.io.deeplabcut import write_dlc_csv
+from f2f_track.io.log import read_log
+from f2f_track.keypoints import KEYPOINTS
 
 
-def test_demo_tracker_beats_per_frame(paper_rig):
-    (r,) = run_demo(paper_rig, scenarios=("station_keeping",), sigmas_px=(10.0,), duration_s=6.0)
-    tracker, kalman, per_frame = r.summaries
-    assert (tracker.method, per_frame.method) == ("tracker", "per-frame")
-    assert tracker.availability > 0.99 > per_frame.availability
-    assert tracker.err_median_px < kalman.err_median_px < per_frame.err_median_px
+def _rows(out: str, method: str):
+    """Table rows of ``method``: its name, then the availability in percent."""
+    return [r for r in map(str.split, out.splitlines()) if r[:1] == [method] and r[1].endswith("%")]
 
 
-def test_demo_prints_table(capsys):
-    assert main(["demo", "--duration-s", "3"]) == 0
-    out = capsys.readouterr().out.strip().splitlines()
-    assert "summed setpoint error" in out[1] and len(out) == 3 + 4 * 4
-    assert sum(line.split()[2] == "tracker" for line in out[3:]) == 4
+@pytest.fixture(scope="module")
+def sim_log(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sim")
+    assert main(["simulate", "station_keeping", "--duration-s", "4", "--sigma-px", "10", "--out", str(out)]) == 0
+    return out / "station_keeping.jsonl"
+
+
+def test_simulate_writes_a_log_with_truth_and_rig(sim_log, paper_rig):
+    log = read_log(sim_log)
+    assert log.has_truth and log.rig == paper_rig and 55 <= len(log) <= 60
+    assert log.meta == {"scenario": "custom", "sigma_px": 10.0, "seed": 0, "rate_hz": 15.0}
+
+
+def test_replay_prints_the_table_and_writes_outputs(sim_log, tmp_path, capsys):
+    assert main(["replay", str(sim_log), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    (tracker,), (per_frame,) = _rows(out, "tracker"), _rows(out, "per-frame")
+    assert float(tracker[5]) < float(per_frame[5])  # medians (columns: method, avail, mean, +-, std, median)
+    assert tracker[-1] == "0" and "against the ground truth" in out
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(metrics["methods"]) == {"tracker", "kalman", "per-frame"}
+    assert metrics["methods"]["tracker"]["summary"]["err_median_px"] == pytest.approx(float(tracker[5]), abs=0.06)
+    for name in ("setpoints.png", "error.png", "status.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    tum = (tmp_path / "tracker.tum").read_text().splitlines()
+    assert len([t for t in tum if not t.startswith("#")]) == sum(s == "tracking" or s == "coasting" or s == "initializing"
+                                                                 for s in metrics["methods"]["tracker"]["status"])  # fmt: skip
+
+
+def test_replay_of_a_deeplabcut_csv_pair_with_a_map(sim_log, tmp_path, capsys):
+    log = read_log(sim_log)
+    parts = ["eyes", "neck", "shoulder_L", "shoulder_R", "hip_L", "hip_R"]
+    write_dlc_csv(tmp_path / "left.csv", parts, log.left)
+    write_dlc_csv(tmp_path / "right.csv", parts, log.right)
+    ref = log.true_setpoint_px(log.rig, 2.0)[-1]
+    np.savetxt(tmp_path / "ref.txt", ref, header="hand-labelled setpoint u v")
+    (tmp_path / "map.yaml").write_text("\n".join(f"{p}: {k}" for p, k in zip(parts, KEYPOINTS, strict=True)))
+    rig = str(DEMO_LOGS[0].parent.parent.parent / "calib" / "paper_640x480.yaml")
+    argv = ["replay", "--dlc", str(tmp_path / "left.csv"), str(tmp_path / "right.csv"), "--bodyparts",
+            str(tmp_path / "map.yaml"), "--rate-hz", "15", "--rig", rig, "--reference", str(tmp_path / "ref.txt")]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "against the reference setpoint" in out and len(_rows(out, "tracker")) == 1
+    assert float(_rows(out, "tracker")[0][5]) < float(_rows(out, "per-frame")[0][5])
+    assert main(["import-dlc", str(tmp_path / "left.csv"), str(tmp_path / "right.csv"), "--bodyparts",
+                 ",".join(f"{p}={k}" for p, k in zip(parts, KEYPOINTS, strict=True)), "--rate-hz", "15",
+                 "--out", str(tmp_path / "dlc.jsonl")]) == 0  # fmt: skip
+    np.testing.assert_allclose(read_log(tmp_path / "dlc.jsonl").left, log.left, atol=5.001e-5)
+
+
+def test_replay_without_truth_or_reference_and_malformed_log_are_one_line_errors(sim_log, tmp_path, capsys):
+    lines = sim_log.read_text().splitlines()
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text("\n".join(lines[:10] + [lines[10][:40]]) + "\n")
+    assert main(["replay", str(bad)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("f2f-track: error: ") and "bad.jsonl:11 (frame 9): not JSON" in err and "\n" not in err
+    dlc = tmp_path / "l.csv"
+    write_dlc_csv(dlc, list(KEYPOINTS), read_log(sim_log).left)
+    assert main(["replay", "--dlc", str(dlc), str(dlc), "--rate-hz", "15", "--rig",
+                 str(DEMO_LOGS[0].parent.parent.parent / "calib" / "paper_640x480.yaml")]) == 1  # fmt: skip
+    assert "no ground truth; give a reference setpoint" in capsys.readouterr().err
+
+
+def test_table1_prints_the_paper_layout(capsys):
+    assert main(["table1", "--frames", "20"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [c.strip() for c in out[2].split("|")[1:]] == ["1 m", "2 m", "3 m"]
+    rows = [line for line in out if line.startswith(("prone", "upright", "inverted"))]
+    ratios = [line.split("|")[1:] for line in out if line.split()[:1] == ["ratio"]]
+    assert len(rows) == 6 and len(ratios) == 6 and all(len(r) == 3 for r in ratios)
+    tracker = [line.split("|")[1:] for line in out if line.split()[:1] == ["tracker"]]
+    assert all("(n=" in cell for row in tracker for cell in row)
+
+
+def test_demo_replays_the_shipped_logs(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert len(_rows(out, "tracker")) == len(DEMO_LOGS) == out.count("per-frame / tracker")
+    for path in DEMO_LOGS:
+        assert (tmp_path / path.stem / "setpoints.png").is_file()
 
 
 def test_package_error_is_one_line(capsys, tmp_path):
-    assert main(["demo", "--rig", str(tmp_path / "missing.yaml")]) == 1
+    assert main(["table1", "--rig", str(tmp_path / "missing.yaml")]) == 1
     err = capsys.readouterr().err.strip()
     assert err.startswith("f2f-track: error: file ") and "missing.yaml" in err and "\n" not in err
 

@@ -1,0 +1,117 @@
+"""PNG figures of a replay (matplotlib, imported here only; nothing in the core imports this).
+
+- ``setpoints.png``: the image plane like the paper's figures: the true (or reference) setpoint,
+  each method's setpoint and the detected keypoints, at a few frames of the log;
+- ``error.png``: the summed setpoint error over time, one line per method (log scale);
+- ``status.png``: each method's status over time.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from f2f_track.keypoints import KEYPOINTS
+
+__all__ = ["replay_figures"]
+
+_COLOURS = {"tracker": "tab:blue", "kalman": "tab:orange", "per-frame": "tab:red"}
+_STATUS_COLOURS = {"initializing": "tab:gray", "tracking": "tab:green", "coasting": "gold", "lost": "tab:red",
+                   "none": "lightgray"}  # fmt: skip
+_SKELETON = [(0, 1), (2, 1), (1, 3), (2, 4), (3, 5), (4, 5)]  # nose-neck, shoulders-neck, shoulders-hips, hips
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _draw_body(ax, px, style, colour, label):
+    px = np.asarray(px)
+    for a, b in _SKELETON:
+        ax.plot(px[[a, b], 0], px[[a, b], 1], style, color=colour, lw=1.2)
+    ax.plot(px[:, 0], px[:, 1], "o", color=colour, ms=4, label=label)
+
+
+def _setpoints(report, log, rig, path: Path, n_panels: int = 4) -> Path:
+    plt = _pyplot()
+    w, h = rig.size
+    after = np.flatnonzero(log.t_s >= report.settle_s)
+    frames = np.linspace(after[0] if after.size else 0, len(log) - 1, n_panels).astype(int)
+    truth = log.true_setpoint_px(rig, report.standoff_m) if log.has_truth else None
+    fig, axes = plt.subplots(1, n_panels, figsize=(4.2 * n_panels, 3.6), squeeze=False)
+    for ax, j in zip(axes[0], frames, strict=True):
+        ref = truth[j] if truth is not None else report.reference_px
+        _draw_body(ax, ref, "-", "black", report.against)
+        for name, m in report.metrics.items():
+            est = m.estimates[j] if m.estimates else None
+            if est is not None:
+                _draw_body(ax, est.setpoint_px, "--", _COLOURS.get(name, "tab:purple"), f"{name} s*")
+        seen = ~np.isnan(log.left[j, :, 0])
+        ax.plot(log.left[j, seen, 0], log.left[j, seen, 1], "x", color="tab:green", ms=5, label="detections (left)")
+        ax.set_xlim(0, w)
+        ax.set_ylim(h, 0)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {log.t_s[j]:.1f} s", fontsize=9)
+    axes[0][0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"setpoints in the left image (px), standoff {report.standoff_m} m; keypoints {', '.join(KEYPOINTS)}",
+                 fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _error(report, path: Path) -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    for name, m in report.metrics.items():
+        ax.semilogy(m.t_s, m.setpoint_err_px, lw=1, color=_COLOURS.get(name), label=name)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"summed setpoint error vs {report.against} (px)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _status(report, path: Path) -> Path:
+    plt = _pyplot()
+    names = list(report.metrics)
+    fig, ax = plt.subplots(figsize=(9, 1.2 + 0.5 * len(names)))
+    labelled: set[str] = set()
+    for row, name in enumerate(names):
+        m = report.metrics[name]
+        edges = np.r_[m.t_s, m.t_s[-1] + (np.median(np.diff(m.t_s)) if m.t_s.size > 1 else 0.1)]
+        for status, colour in _STATUS_COLOURS.items():
+            sel = np.flatnonzero(m.status == status)
+            if sel.size:
+                spans = [(edges[j], edges[j + 1] - edges[j]) for j in sel]
+                ax.broken_barh(
+                    spans,
+                    (row - 0.4, 0.8),
+                    color=colour,
+                    label=None if status in labelled else status.replace("none", "no estimate"),
+                )
+                labelled.add(status)
+    ax.set_yticks(range(len(names)), names)
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=7, ncol=5, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def replay_figures(report, log, rig, out_dir) -> list[Path]:
+    """Write the three figures into ``out_dir``; returns their paths."""
+    out = Path(out_dir)
+    return [_setpoints(report, log, rig, out / "setpoints.png"), _error(report, out / "error.png"),
+            _status(report, out / "status.png")]  # fmt: skip

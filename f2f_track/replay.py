@@ -1,0 +1,139 @@
+"""Replay a logged dive through the methods side by side and score them.
+
+Against the log's ground truth when it has one (simulated logs), otherwise against a reference
+setpoint (6, 2) given by the caller: the paper labelled its baselines by hand. Every frame a
+method refuses is counted in its ``rejected``; none is dropped silently.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from f2f_track.errors import LogFormatError
+from f2f_track.evaluation import METHODS, FrameMetrics, Summary, evaluate, summarize
+from f2f_track.io.log import Log
+from f2f_track.io.tum import write_tum
+from f2f_track.keypoints import KEYPOINTS
+from f2f_track.rig import StereoRig
+
+__all__ = ["ReplayReport", "replay", "read_reference", "write_outputs"]
+
+
+@dataclass(frozen=True)
+class ReplayReport:
+    """What :func:`replay` measured; ``metrics``/``summaries`` keyed by method, in run order."""
+
+    source: str
+    frames: int
+    duration_s: float
+    against: str  # "ground truth" or "reference setpoint"
+    standoff_m: float
+    sigma_px: float
+    settle_s: float
+    metrics: dict[str, FrameMetrics]
+    summaries: dict[str, Summary]
+    reference_px: np.ndarray | None = None
+
+    def to_json(self) -> dict:
+        """Summaries and per-frame series as plain JSON types (NaN as null)."""
+        clean = lambda a: [None if not np.isfinite(x) else round(float(x), 6) for x in a]  # noqa: E731
+        out = {"source": self.source, "frames": self.frames, "duration_s": self.duration_s, "against": self.against,
+               "standoff_m": self.standoff_m, "sigma_px": self.sigma_px, "settle_s": self.settle_s,
+               "metric": "summed setpoint error: sum over the six keypoints of the pixel distance to the true "
+                         "setpoint (raw left-image pixels)", "methods": {}}  # fmt: skip
+        for name, s in self.summaries.items():
+            m = self.metrics[name]
+            summary = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in vars(s).items()}
+            series = {"t_s": clean(m.t_s), "setpoint_err_px": clean(m.setpoint_err_px),
+                      "rot_err_deg": clean(m.rot_err_deg), "pos_err_m": clean(m.pos_err_m),
+                      "status": list(m.status), "latency_ms": clean(m.latency_s * 1e3)}  # fmt: skip
+            out["methods"][name] = {"summary": summary, **series}
+        return out
+
+
+def read_reference(path) -> np.ndarray:
+    """A hand-labelled setpoint: six lines ``u_px v_px`` in :data:`KEYPOINTS` order (``#``
+    comments allowed). LogFormatError names the line when malformed."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LogFormatError(f"{path}: cannot read ({exc})") from None
+    rows = []
+    for n, line in enumerate(lines, start=1):
+        text = line.split("#", 1)[0].split()
+        if not text:
+            continue
+        try:
+            row = [float(x) for x in text]
+        except ValueError:
+            raise LogFormatError(f"{path}: line {n}: non-numeric value in {line.strip()!r}") from None
+        if len(row) != 2 or not np.isfinite(row).all():
+            raise LogFormatError(f"{path}: line {n}: expected two finite numbers u_px v_px")
+        rows.append(row)
+    if len(rows) != len(KEYPOINTS):
+        raise LogFormatError(f"{path}: {len(rows)} setpoint rows, expected {len(KEYPOINTS)} ({', '.join(KEYPOINTS)})")
+    return np.array(rows)
+
+
+def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, sigma_px: float = 10.0,
+           reference_px=None, settle_s: float = 1.0, progress=None) -> ReplayReport:  # fmt: skip
+    """Run each method over the log's frames and score them.
+
+    Parameters
+    ----------
+    log : Log
+    rig : StereoRig
+        The calibration the keypoints were detected in (raw pixels).
+    reference_px : array_like, shape (6, 2), optional
+        The setpoint to score against when the log has no ground truth.
+    progress : callable, optional
+        ``progress(method, frames_done, frames_total)``.
+
+    Raises
+    ------
+    LogFormatError
+        The log has no ground truth and no reference was given, or it has no frames.
+    """
+    if len(log) == 0:
+        raise LogFormatError(f"{log.source}: no frames to replay")
+    if log.has_truth:
+        truth, against = log.true_setpoint_px(rig, standoff_m), "ground truth"
+    elif reference_px is not None:
+        truth, against = np.asarray(reference_px, dtype=np.float64).reshape(len(KEYPOINTS), 2), "reference setpoint"
+    else:
+        raise LogFormatError(f"{log.source}: the log has no ground truth; give a reference setpoint")
+    metrics, summaries = {}, {}
+    for method in methods:
+        tick = None if progress is None else (lambda j, m=method: progress(m, j, len(log)))
+        m = evaluate(method, rig, log.t_s, log.left, log.right, truth, log.body2cam, standoff_m, sigma_px,
+                     keep_estimates=True, progress=tick)  # fmt: skip
+        metrics[method], summaries[method] = m, summarize(m, settle_s)
+    return ReplayReport(log.source or "log", len(log), float(log.t_s[-1] - log.t_s[0]), against, standoff_m, sigma_px,
+                        settle_s, metrics, summaries, None if log.has_truth else truth)  # fmt: skip
+
+
+def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots: bool = True) -> list[Path]:
+    """``metrics.json``, one TUM trajectory per method (``<method>.tum``, body2cam) and, with
+    ``plots``, the PNG figures of :mod:`f2f_track.plots`. Returns the paths written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "metrics.json"]
+    written[0].write_text(json.dumps(report.to_json(), indent=1), encoding="utf-8")
+    for name, m in report.metrics.items():
+        T = np.full((m.t_s.size, 4, 4), np.nan)
+        for j, est in enumerate(m.estimates or ()):
+            if est is not None and est.status != "lost":
+                T[j] = est.body2cam
+        path = out / f"{name}.tum"
+        write_tum(path, m.t_s, T, comment=f"f2f_track {name} on {report.source}")
+        written.append(path)
+    if plots:
+        from f2f_track import plots as P
+
+        written += P.replay_figures(report, log, rig, out)
+    return written
