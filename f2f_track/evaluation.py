@@ -94,7 +94,7 @@ def make_method(method: str, rig: StereoRig, standoff_m: float = 2.0, sigma_px: 
 
 
 def run_method(method: str, scenario: Scenario, standoff_m: float = 2.0, sigma_px: float = 10.0, batch: bool = False,
-               **config) -> FrameMetrics:  # fmt: skip
+               keep_estimates: bool = False, **config) -> FrameMetrics:  # fmt: skip
     """Run one method over all frames of ``scenario`` and score it against the ground truth.
 
     ``sigma_px`` is the detector noise the tracker and the Kalman filter assume; ``batch``
@@ -102,7 +102,7 @@ def run_method(method: str, scenario: Scenario, standoff_m: float = 2.0, sigma_p
     """
     return evaluate(method, scenario.rig, scenario.t_s, scenario.left, scenario.right,
                     scenario.true_setpoint_px(standoff_m), scenario.body2cam, standoff_m, sigma_px, batch,
-                    **config)  # fmt: skip
+                    keep_estimates, **config)  # fmt: skip
 
 
 def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth_body2cam=None,

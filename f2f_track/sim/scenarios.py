@@ -37,12 +37,15 @@ def _rot(axis: int, angle: float) -> np.ndarray:
 @dataclass(frozen=True)
 class Hide:
     """Keypoints (names of :data:`KEYPOINTS`) hidden in ``views`` from ``t0_s`` to ``t1_s``: a
-    hand in front of a shoulder, a turned head, the whole diver behind a rock."""
+    hand in front of a shoulder, a turned head. Hidden keypoints get the detector's occluded
+    answer (a far-off guess with a low likelihood); with ``absent`` the detector reports nothing
+    for them (NaN rows): the diver out of view or lost in turbidity."""
 
     keypoints: tuple[str, ...]
     t0_s: float
     t1_s: float
     views: tuple[str, ...] = ("left", "right")
+    absent: bool = False
 
     def hidden(self, t_s: float, P_cam: np.ndarray, rig: StereoRig) -> tuple[np.ndarray, np.ndarray]:
         """Masks (6,) of keypoints hidden in the left and the right view at ``t_s``."""
@@ -219,12 +222,18 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
         T = body_frame(P)
         uv_l, uv_r = (d[:, :2] for d in project_stereo(rig, P))
         vis_l[j] = vis_r[j] = self_occlusion(T, detector)  # the baseline is small: the same occlusions
+        absent_l, absent_r = np.zeros(N_KEYPOINTS, bool), np.zeros(N_KEYPOINTS, bool)
         for occluder in spec.occluders:
             hidden_l, hidden_r = occluder.hidden(t, P, rig)
             vis_l[j] &= ~hidden_l
             vis_r[j] &= ~hidden_r
+            if getattr(occluder, "absent", False):
+                absent_l |= hidden_l
+                absent_r |= hidden_r
         out["left"][j] = detector.detect(uv_l, vis_l[j], rng, width)
         out["right"][j] = detector.detect(uv_r, vis_r[j], rng, width)
+        out["left"][j, absent_l] = np.nan
+        out["right"][j, absent_r] = np.nan
         out["P_cam"][j], body2cam[j] = P, T
         out["shape_body"][j] = transform_points(invert_transform(T), P)
     name = name if isinstance(name, str) else "custom"

@@ -1,0 +1,74 @@
+"""Replay evaluation: methods side by side on the same frames; every refused frame counted.
+
+Assumptions: a short simulated log with ground truth through the 640x480 rig; the reference
+setpoint is the paper's hand-labelled kind, one (6, 2) array for the whole log.
+"""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from f2f_track.errors import LogFormatError
+from f2f_track.evaluation import evaluate
+from f2f_track.metrics import summed_setpoint_error_px
+from f2f_track.replay import read_reference, replay, write_outputs
+from f2f_track.sim.detector import DetectorModel
+from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+
+
+@pytest.fixture(scope="module")
+def log(paper_rig):
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=4.0)
+    return make_scenario(spec, paper_rig, DetectorModel(sigma_px=5.0), seed=8).to_log()
+
+
+def test_methods_run_side_by_side_on_the_same_frames(log, paper_rig):
+    r = replay(log, paper_rig, sigma_px=5.0)
+    assert list(r.summaries) == ["tracker", "kalman", "per-frame"] and r.against == "ground truth"
+    assert all(m.t_s.size == len(log) for m in r.metrics.values())
+    assert r.summaries["tracker"].err_median_px < r.summaries["per-frame"].err_median_px / 10
+    assert r.summaries["tracker"].availability > 0.99
+    doc = json.loads(json.dumps(r.to_json()))  # plain JSON: NaN became null
+    assert doc["methods"]["per-frame"]["setpoint_err_px"].count(None) == int(
+        np.isnan(r.metrics["per-frame"].setpoint_err_px).sum()
+    )
+
+
+def test_against_a_reference_setpoint(log, paper_rig, tmp_path):
+    truth_free = dataclasses.replace(log, body2cam=None, shape_body=None)
+    with pytest.raises(LogFormatError, match="no ground truth; give a reference setpoint"):
+        replay(truth_free, paper_rig)
+    ref = log.true_setpoint_px(paper_rig, 2.0)[0] + 3.0
+    np.savetxt(tmp_path / "ref.txt", ref)
+    r = replay(truth_free, paper_rig, methods=("tracker",), reference_px=read_reference(tmp_path / "ref.txt"))
+    m = r.metrics["tracker"]
+    j = len(log) - 1
+    assert m.setpoint_err_px[j] == pytest.approx(summed_setpoint_error_px(m.estimates[j].setpoint_px, ref), abs=1e-9)
+    assert np.isnan(m.rot_err_deg).all() and r.against == "reference setpoint"
+
+
+def test_bad_reference_files(tmp_path):
+    (tmp_path / "r.txt").write_text("1 2\n3 4\n")
+    with pytest.raises(LogFormatError, match="2 setpoint rows, expected 6"):
+        read_reference(tmp_path / "r.txt")
+    (tmp_path / "r.txt").write_text("1 2\n3 x\n")
+    with pytest.raises(LogFormatError, match="line 2: non-numeric"):
+        read_reference(tmp_path / "r.txt")
+
+
+def test_refused_frames_are_counted_not_dropped_silently(log, paper_rig):
+    left, t = log.left.copy(), log.t_s.copy()
+    left[5, 2, 0] = np.inf  # a corrupt detection
+    t[8] = t[7]  # a repeated timestamp: only the filters care about time
+    for method, want in (("tracker", 2), ("kalman", 2), ("per-frame", 1)):
+        m = evaluate(method, paper_rig, t, left, log.right, log.true_setpoint_px(paper_rig, 2.0), log.body2cam)
+        assert m.rejected == want, method
+        assert m.status[5] == "none" and np.isnan(m.setpoint_err_px[5])
+
+
+def test_outputs_are_written(log, paper_rig, tmp_path):
+    r = replay(log, paper_rig, methods=("tracker", "per-frame"))
+    names = sorted(p.name for p in write_outputs(r, log, paper_rig, tmp_path, plots=False))
+    assert names == ["metrics.json", "per-frame.tum", "tracker.tum"]
