@@ -1,16 +1,18 @@
 """The probabilistic diver tracker: a fixed-lag factor graph over the diver's body frame.
 
 Unknowns (keys in :mod:`f2f_track.graph.keys`): per frame the left camera's pose in the model
-body frame (``camL2model``, Pose3), its twist, and the nose bridge (the head moves); per shape
-epoch the five torso keypoints (Point3); per track a latent body scale (the torso length).
-Factors, GTSAM built-ins but for the constant-velocity and ratio factors (Python, Jacobians
-tested against numerical derivatives):
+body frame (``camL2model``, Pose3) and the nose bridge (the head moves); per shape epoch the five
+torso keypoints (Point3); per track a latent body scale (the torso length). Factors are GTSAM
+built-ins evaluated in C++, but for the few anthropometric ratio factors (Python, once per
+track; Jacobians tested against numerical derivatives):
 
 - a stereo factor (rectified ``uL, uR, v``) per keypoint usable in both views, a projection
   factor per keypoint usable in one; noise ``sigma_px / likelihood**likelihood_power``, robust
   kernel;
-- constant-velocity motion between consecutive frames, its noise a white-noise acceleration of
-  the diver about and along its own axes over the time between them (drops and jitter);
+- constant-velocity motion without velocity variables: the change of the mean twist between
+  consecutive intervals of three consecutive frames, its noise a white-noise acceleration of
+  the diver about and along its own axes over the time between them (drops and jitter), held
+  as a linearised ``LinearContainerFactor``;
 - torso epochs linked by slow random walks, the head by a per-frame random walk;
 - anthropometric ratio priors (ANSUR II) on shoulder width, hip width and neck-to-nose-bridge
   distance relative to the latent torso length, once per track; stereo determines the scale;
@@ -62,6 +64,7 @@ log = logging.getLogger(__name__)
 _PAIRS = {"shoulders": (LEFT_SHOULDER, RIGHT_SHOULDER), "hips": (LEFT_HIP, RIGHT_HIP)}
 _VIEWS = ("left", "right")
 GAUGE_SIGMA_M = 1e-4
+MOTION_MODELS = ("constant_velocity", "random_walk")
 
 
 @dataclass(frozen=True)
@@ -86,14 +89,14 @@ class TrackerConfig:
         iSAM2 checks for relinearisation every this many updates, of variables whose update
         exceeds this (tangent norm); frequent relinearisation matters at 10 px noise.
     motion_model : str
-        ``"constant_velocity"`` (pose and twist per frame, white-noise acceleration) or
-        ``"random_walk"`` (pose only; cheaper, but with a nearly free depth per frame it lets
-        noisy disparities inflate the body scale, see docs/tracker.md).
+        ``"constant_velocity"`` (white-noise acceleration on three consecutive poses) or
+        ``"random_walk"`` (consecutive poses; with a nearly free depth per frame it lets noisy
+        disparities inflate the body scale, see docs/tracker.md).
     body_rot_accel_rad_per_s2, body_trans_accel_m_per_s2 : float
         Constant velocity: white-noise acceleration density of the diver relative to the camera,
         about and along its own body axes (per sqrt(Hz)).
     init_rot_speed_rad_per_s, init_trans_speed_m_per_s : float
-        Constant velocity: prior spread of the relative velocity at (re)initialisation.
+        Constant velocity: spread of the relative velocity over the first interval of a track.
     body_rot_sigma_rad_per_sqrt_s, body_trans_sigma_m_per_sqrt_s : float
         Random walk: diffusion of the diver's pose relative to the camera.
     shape_epoch_s : float
@@ -194,8 +197,8 @@ class TrackerConfig:
                 raise ValueError(f"{name} must be positive, got {value}")
         if self.robust_kernel not in ("cauchy", "huber", "none"):
             raise ValueError(f"robust_kernel must be 'cauchy', 'huber' or 'none', got {self.robust_kernel!r}")
-        if self.motion_model not in ("constant_velocity", "random_walk"):
-            raise ValueError(f"motion_model must be 'constant_velocity' or 'random_walk', got {self.motion_model!r}")
+        if self.motion_model not in MOTION_MODELS:
+            raise ValueError(f"motion_model must be one of {MOTION_MODELS}, got {self.motion_model!r}")
         if self.min_init_points < 3:
             raise ValueError(f"min_init_points must be at least 3, got {self.min_init_points}")
 
@@ -274,6 +277,7 @@ class Tracker:
         self._initialized = False
         self._pose: gtsam.Pose3 | None = None  # latest camL2model
         self._velocity = np.zeros(6)  # its twist, per second
+        self._prev: tuple[int, float] | None = None  # (i, t_s) of the frame before the last
         self._landmarks: np.ndarray | None = None  # (6, 3) current epoch, model frame
         self._scale = 1.0
         self._last_i: int | None = None
@@ -377,8 +381,6 @@ class Tracker:
         for i, t in poses:
             stamps.insert((keys.pose(i), t))
             stamps.insert((keys.head(i), t))
-            if self.config.motion_model == "constant_velocity":
-                stamps.insert((keys.velocity(i), t))
         for k in range(1, N_KEYPOINTS):
             stamps.insert((keys.landmark(self._epoch, k), t_s))
         if self._stamp_scale is not None:
@@ -390,7 +392,7 @@ class Tracker:
         if self.config.keep_history:
             self._history_graph.push_back(graph)
             self._history_values.insert(values)
-        self._read_back(i)
+        self._read_back(i, t_s)
         self._last_i, self._last_t = i, t_s
 
     def _finish(self, t_s: float, status: str, i: int, flags: tuple[str, ...]) -> Estimate:
@@ -490,13 +492,9 @@ class Tracker:
         for frame, pts in buffer:
             i = self._next_index()
             if poses:
-                self._add_motion(graph, values, i, frame.t_s)
+                self._add_motion(graph, values, i, frame.t_s, batch=True)
             else:
                 values.insert(keys.pose(i), self._pose)
-                if cfg.motion_model == "constant_velocity":
-                    values.insert(keys.velocity(i), self._velocity)
-                    speed = np.r_[np.full(3, cfg.init_rot_speed_rad_per_s), np.full(3, cfg.init_trans_speed_m_per_s)]
-                    graph.add(gtsam.PriorFactorVector(keys.velocity(i), self._velocity, noise.diagonal(speed)))
             self._add_head(graph, values, i, frame.t_s)
             if not poses:
                 self._new_epoch(graph, values, frame.t_s, i, prior_sigma_m)
@@ -593,28 +591,31 @@ class Tracker:
         plane = tight * np.outer(n, n) + loose * (np.eye(3) - np.outer(n, n))
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
 
-    def _add_motion(self, graph, values, i: int, t_s: float) -> None:
-        """Motion prior from the previous frame; the new pose (and velocity) go into ``values`` at
-        their prediction."""
+    def _add_motion(self, graph, values, i: int, t_s: float, batch: bool = False) -> None:
+        """Motion prior linking frame i to the previous frame(s); the new pose goes into
+        ``values`` at its prediction. ``batch``: a frame of the initialisation window, where the
+        candidate poses differ too much for a prior linearised at one of them."""
         cfg = self.config
         dt = t_s - self._last_t
         adjoint = self._pose.inverse().AdjointMap()  # body tangent -> camera-pose tangent
-        if cfg.motion_model == "constant_velocity":
-            model = noise.constant_velocity(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, dt)
-            graph.add(
-                factors.constant_velocity_factor(
-                    keys.pose(self._last_i), keys.velocity(self._last_i), keys.pose(i), keys.velocity(i), dt, model
-                )
-            )
-            values.insert(keys.velocity(i), self._velocity)
+        X_i = self._predicted_pose(t_s)
+        if cfg.motion_model == "random_walk":
+            sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt), cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt)
+            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
+                                               noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
+        elif batch or self._prev is None:  # the first pair of a track: a bounded relative velocity
+            sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
+            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
+                                               noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
         else:
-            model = noise.pose_random_walk(
-                cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt),
-                cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt),
-                adjoint,
-            )
-            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(), model))
-        values.insert(keys.pose(i), self._predicted_pose(t_s))
+            i0, t0 = self._prev
+            X0 = self._smoother.calculateEstimatePose3(keys.pose(i0))
+            dts = (self._last_t - t0, dt)
+            model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
+            graph.add(factors.second_difference_factor((keys.pose(i0), keys.pose(self._last_i), keys.pose(i)),
+                                                       (X0, self._pose, X_i), dts, model))  # fmt: skip
+        self._prev = None if batch else (self._last_i, self._last_t)
+        values.insert(keys.pose(i), X_i)
 
     def _predicted_pose(self, t_s: float) -> gtsam.Pose3:
         return self._pose.compose(gtsam.Pose3.Expmap(self._velocity * (t_s - self._last_t)))
@@ -691,11 +692,12 @@ class Tracker:
 
     # ---- estimate out -----------------------------------------------------------------------
 
-    def _read_back(self, i: int) -> None:
+    def _read_back(self, i: int, t_s: float) -> None:
         sm = self._smoother
         self._pose = sm.calculateEstimatePose3(keys.pose(i))
-        if self.config.motion_model == "constant_velocity":
-            self._velocity = sm.calculateEstimateVector(keys.velocity(i))
+        if self.config.motion_model == "constant_velocity" and self._last_i not in (None, i):
+            X_prev = sm.calculateEstimatePose3(keys.pose(self._last_i))  # the twist of the last interval
+            self._velocity = gtsam.Pose3.Logmap(X_prev.between(self._pose)) / (t_s - self._last_t)
         self._landmarks = np.array([sm.calculateEstimatePoint3(self._key(k, i)) for k in range(N_KEYPOINTS)])
         if self.config.keep_history:
             self._history_values.insert_or_assign(keys.pose(i), self._pose)

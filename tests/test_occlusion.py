@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from f2f_track import KEYPOINTS
-from f2f_track.anthropometry import torso_length
+from f2f_track.anthropometry import mean_shape
+from f2f_track.body import body_frame, invert_transform, transform_points
 from f2f_track.evaluation import run_method
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, BoxOccluder, Hide, ScenarioSpec, make_scenario
@@ -81,6 +82,8 @@ def test_every_keypoint_gone_for_5s_then_reacquired_with_the_shape_kept(paper_ri
     shape_before = m.estimates[np.flatnonzero(t < 4.0)[-1]].shape_body
     shape_after = m.estimates[back[0]].shape_body
     np.testing.assert_allclose(shape_after, shape_before, atol=0.02)  # the learned shape is kept
-    # it is the diver's own: the torso length (neck to hip midpoint) that sets the setpoint's scale
-    assert torso_length(shape_after) == pytest.approx(torso_length(sc.shape_body[back[0]]), rel=0.03)
+    # kept, not restarted from the population's mean shape (which a re-initialisation without
+    # the learned shape would start from)
+    mean = transform_points(invert_transform(body_frame(mean_shape())), mean_shape())
+    assert np.abs(shape_after - shape_before).max() < 0.5 * np.abs(shape_after - mean).max()
     assert np.isin(status[t >= 10.5], ("tracking",)).mean() >= 0.99

@@ -12,7 +12,7 @@ from __future__ import annotations
 import gtsam
 import numpy as np
 
-__all__ = ["ratio_error", "ratio_factor", "torso_scale_factor", "constant_velocity_error", "constant_velocity_factor"]
+__all__ = ["ratio_error", "ratio_factor", "torso_scale_factor", "second_difference_error", "second_difference_factor"]
 
 
 def ratio_error(Li, Lj, s, rho: float, sigma: float):
@@ -56,40 +56,33 @@ def torso_scale_factor(
     return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(1), [key_neck, key_lh, key_rh, key_s], error)
 
 
-def constant_velocity_error(Xa: gtsam.Pose3, Va, Xb: gtsam.Pose3, Vb, dt: float):
-    """Residual (12,) of the constant-velocity model and its Jacobians wrt Xa, Va, Xb, Vb.
-
-    ``Log(Xa^-1 Xb) = Va dt`` (the relative motion in Xa's tangent, rotation first) and
-    ``Vb = Va``. Defining the model in the tangent space keeps the Python factor to two GTSAM
-    calls; it is zero exactly when ``Xb = Xa Exp(Va dt)``.
-    """
-    H_a, H_b, H_log = (np.zeros((6, 6), order="F") for _ in range(3))
-    log = gtsam.Pose3.Logmap(Xa.between(Xb, H_a, H_b), H_log)
-    Va, Vb = np.asarray(Va), np.asarray(Vb)
-    r = np.empty(12)
-    r[:6], r[6:] = log - Va * dt, Vb - Va
-    J_Xa, J_Xb = np.zeros((12, 6)), np.zeros((12, 6))
-    J_Xa[:6], J_Xb[:6] = H_log @ H_a, H_log @ H_b
-    return r, J_Xa, _J_VA * dt + _J_VA_VEL, J_Xb, _J_VB
+def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, dt1: float, dt2: float):
+    """Residual (6,) ``Log(X1^-1 X2) / dt2 - Log(X0^-1 X1) / dt1`` (the change of the mean twist
+    between two consecutive intervals, rotation first) and its Jacobians wrt X0, X1, X2."""
+    H = [np.zeros((6, 6), order="F") for _ in range(6)]
+    a = gtsam.Pose3.Logmap(X0.between(X1, H[0], H[1]), H[2])
+    b = gtsam.Pose3.Logmap(X1.between(X2, H[3], H[4]), H[5])
+    r = b / dt2 - a / dt1
+    J0 = -(H[2] @ H[0]) / dt1
+    J1 = (H[5] @ H[3]) / dt2 - (H[2] @ H[1]) / dt1
+    J2 = (H[5] @ H[4]) / dt2
+    return r, J0, J1, J2
 
 
-_J_VA = np.vstack([-np.eye(6), np.zeros((6, 6))])
-_J_VA_VEL = np.vstack([np.zeros((6, 6)), -np.eye(6)])
-_J_VB = np.vstack([np.zeros((6, 6)), np.eye(6)])
-
-
-def constant_velocity_factor(
-    key_xa: int, key_va: int, key_xb: int, key_vb: int, dt: float, model: gtsam.noiseModel.Base
-) -> gtsam.CustomFactor:
-    """Constant-velocity motion between two frames ``dt`` seconds apart (one factor per frame)."""
-
-    def error(this: gtsam.CustomFactor, values: gtsam.Values, jacobians):
-        r, *J = constant_velocity_error(
-            values.atPose3(key_xa), values.atVector(key_va), values.atPose3(key_xb), values.atVector(key_vb), dt
-        )
-        if jacobians is not None:
-            for n in range(4):
-                jacobians[n] = J[n]
-        return r
-
-    return gtsam.CustomFactor(model, [key_xa, key_va, key_xb, key_vb], error)
+def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float],
+                             model: gtsam.noiseModel.Base) -> gtsam.LinearContainerFactor:  # fmt: skip
+    """A constant-velocity prior on three consecutive poses without velocity variables: the
+    change of mean twist, :func:`second_difference_error`, linearised at ``poses`` (their current
+    estimates) and held as a GTSAM ``LinearContainerFactor``, so iSAM2 evaluates it in C++
+    (a Python CustomFactor costs ~100x more, and more again for every value in the graph: the
+    wrapper copies the Values into each call). Re-linearised by GTSAM to first order about that
+    point; the relative motions it sees are a frame's, small, so the first order holds."""
+    r, *J = second_difference_error(*poses, *dts)
+    whiten = model.R() if hasattr(model, "R") else np.eye(6)
+    A = [whiten @ j for j in J]
+    b = -(whiten @ r)
+    lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(6))
+    point = gtsam.Values()
+    for k, X in zip(keys3, poses, strict=True):
+        point.insert(k, X)
+    return gtsam.LinearContainerFactor(lin, point)

@@ -1,7 +1,6 @@
 """GTSAM keys of the tracker's variables (the only place they are made).
 
 - ``pose(i)``: ``camL2model`` of frame i, the left camera's pose in the model body frame (Pose3).
-- ``velocity(i)``: the twist of ``pose(i)`` in its own tangent (rotation first), per second.
 - ``landmark(e, k)``: torso keypoint k (1..5) of shape epoch e in the model body frame (Point3).
 - ``head(i)``: the nose bridge at frame i in the model body frame (Point3): the head moves.
 - ``scale(e)``: the latent body scale of epoch e, the torso length in metres (1-vector).
@@ -12,19 +11,15 @@ published body frame defined by the estimated shape (see :mod:`f2f_track.tracker
 
 from __future__ import annotations
 
-from gtsam.symbol_shorthand import H, L, S, V, X
+from gtsam.symbol_shorthand import H, L, S, X
 
 from f2f_track.keypoints import N_KEYPOINTS
 
-__all__ = ["pose", "velocity", "landmark", "head", "scale"]
+__all__ = ["pose", "landmark", "head", "scale"]
 
 
 def pose(i: int) -> int:
     return X(i)
-
-
-def velocity(i: int) -> int:
-    return V(i)
 
 
 def landmark(epoch: int, k: int) -> int:

@@ -9,7 +9,7 @@ import gtsam
 import numpy as np
 
 __all__ = [
-    "constant_velocity",
+    "twist_change",
     "robust",
     "stereo_px",
     "mono_px",
@@ -49,13 +49,15 @@ def pose_random_walk(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.nda
     return gtsam.noiseModel.Gaussian.Covariance(cov)
 
 
-def constant_velocity(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt: float) -> gtsam.noiseModel.Base:
-    """Noise of the constant-velocity factor: white acceleration of the diver in its body frame
-    (rotation rad/s^2, translation m/s^2, per sqrt(Hz)), integrated over ``dt`` into pose (6) and
-    velocity (6) residuals, mapped into the camera pose's tangent by ``adjoint``."""
-    S = adjoint @ np.diag(np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)]) @ adjoint.T
-    Q = np.block([[S * dt**3 / 3, S * dt**2 / 2], [S * dt**2 / 2, S * dt]]) + np.eye(12) * 1e-12
-    return gtsam.noiseModel.Gaussian.Covariance(Q)
+def twist_change(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt1: float, dt2: float
+                 ) -> gtsam.noiseModel.Base:  # fmt: skip
+    """Noise of the change of mean twist between two consecutive intervals ``dt1``, ``dt2``
+    under white acceleration of the diver (rotation rad/s^2, translation m/s^2 per sqrt(Hz),
+    about and along its body axes): ``S (dt1 + dt2) / 3``, mapped into the camera pose's tangent
+    by ``adjoint``. Rotation first."""
+    S = np.diag(np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)])
+    cov = adjoint @ S @ adjoint.T * (dt1 + dt2) / 3.0 + np.eye(6) * 1e-12
+    return gtsam.noiseModel.Gaussian.Covariance(cov)
 
 
 def point_random_walk(sigma_m: float) -> gtsam.noiseModel.Base:

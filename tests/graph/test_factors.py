@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from f2f_track.graph import factors, noise
-from f2f_track.graph.keys import landmark, pose, scale, velocity
+from f2f_track.graph.keys import head, landmark, pose, scale
 
 H = 1e-6
 
@@ -40,21 +40,23 @@ def test_ratio_jacobians(rng):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_constant_velocity_jacobians(seed):
+def test_second_difference_jacobians(seed):
     rng = np.random.default_rng(seed)
-    args = (gtsam.Pose3.Expmap(rng.normal(size=6)), rng.normal(size=6), gtsam.Pose3.Expmap(rng.normal(size=6)),
-            rng.normal(size=6))  # fmt: skip
-    fun = lambda xa, va, xb, vb: factors.constant_velocity_error(xa, va, xb, vb, 0.07)  # noqa: E731
+    args = tuple(gtsam.Pose3.Expmap(rng.normal(size=6)) for _ in range(3))
+    fun = lambda x0, x1, x2: factors.second_difference_error(x0, x1, x2, 0.07, 0.09)  # noqa: E731
     _, *J = fun(*args)
-    for n in range(4):
+    for n in range(3):
         np.testing.assert_allclose(J[n], _numerical(fun, args, n), atol=1e-7)
 
 
-def test_constant_velocity_is_zero_on_a_constant_twist():
-    Xa, V = gtsam.Pose3.Expmap(np.array([0.1, -0.2, 0.3, 1.0, 2.0, -0.5])), np.array([0.2, 0.1, -0.3, 0.05, 0.0, 0.4])
-    Xb = Xa.compose(gtsam.Pose3.Expmap(V * 0.1))
-    r, *_ = factors.constant_velocity_error(Xa, V, Xb, V, 0.1)
+def test_second_difference_is_zero_on_a_constant_twist():
+    X0, V = gtsam.Pose3.Expmap(np.array([0.1, -0.2, 0.3, 1.0, 2.0, -0.5])), np.array([0.2, 0.1, -0.3, 0.05, 0.0, 0.4])
+    X1 = X0.compose(gtsam.Pose3.Expmap(V * 0.06))  # frames 60 ms then 90 ms apart: jitter, a drop
+    X2 = X1.compose(gtsam.Pose3.Expmap(V * 0.09))
+    r, *_ = factors.second_difference_error(X0, X1, X2, 0.06, 0.09)
     np.testing.assert_allclose(r, 0, atol=1e-12)
+    r, *_ = factors.second_difference_error(X0, X1, X1.compose(gtsam.Pose3.Expmap(V * 0.12)), 0.06, 0.09)
+    np.testing.assert_allclose(r, V * 0.12 / 0.09 - V, atol=1e-12)  # a faster second interval
 
 
 def _graph_error_and_linearization(factor, values):
@@ -73,15 +75,30 @@ def test_factors_inside_gtsam_agree_with_their_functions(rng):
     err, _ = _graph_error_and_linearization(f, values)
     r, *_ = factors.ratio_error(Li, Lj, 0.5, 0.77, 0.05)
     assert err == pytest.approx(0.5 * r[0] ** 2)
-    Xa = gtsam.Pose3.Expmap(rng.normal(size=6))
-    values.insert(pose(0), Xa)
-    values.insert(pose(1), Xa.compose(gtsam.Pose3.Expmap(np.full(6, 0.01))))
-    values.insert(velocity(0), np.full(6, 0.1))
-    values.insert(velocity(1), np.full(6, 0.1))
-    model = noise.constant_velocity(0.5, 0.3, np.eye(6), 0.1)
-    cv = factors.constant_velocity_factor(pose(0), velocity(0), pose(1), velocity(1), 0.1, model)
-    err, _ = _graph_error_and_linearization(cv, values)
-    assert err == pytest.approx(0.0, abs=1e-12)
+
+
+def test_second_difference_factor_is_the_residual_to_first_order(rng):
+    """The LinearContainerFactor holds the residual linearised at the poses it was made with:
+    exact there, second-order close nearby, and GTSAM re-linearises it correctly."""
+    V = rng.normal(0, 0.3, 6)
+    X = [gtsam.Pose3.Expmap(rng.normal(size=6))]
+    for dt in (0.07, 0.06):
+        X.append(X[-1].compose(gtsam.Pose3.Expmap(V * dt + rng.normal(0, 0.002, 6))))
+    model = noise.twist_change(0.5, 0.3, np.eye(6), 0.07, 0.06)
+    f = factors.second_difference_factor((pose(0), pose(1), pose(2)), tuple(X), (0.07, 0.06), model)
+    whitened = lambda poses: model.whiten(factors.second_difference_error(*poses, 0.07, 0.06)[0])  # noqa: E731
+    values = gtsam.Values()
+    for k, x in enumerate(X):
+        values.insert(pose(k), x)
+    err, lin = _graph_error_and_linearization(f, values)
+    assert err == pytest.approx(0.5 * float(whitened(X) @ whitened(X)), rel=1e-9)
+    moved = [x.retract(rng.normal(0, 0.01, 6)) for x in X]  # 1 cm / 10 mrad: what smoothing moves
+    for k, x in enumerate(moved):
+        values.update(pose(k), x)
+    err_moved, _ = _graph_error_and_linearization(f, values)
+    exact = 0.5 * float(whitened(moved) @ whitened(moved))
+    assert err_moved == pytest.approx(exact, rel=0.02)
+    assert abs(err_moved - err) > 10 * abs(err_moved - exact)  # the motion is seen, to first order
 
 
 def test_torso_scale_factor_ties_scale_to_the_torso():
@@ -99,5 +116,5 @@ def test_torso_scale_factor_ties_scale_to_the_torso():
 
 
 def test_keys_are_distinct():
-    ks = [pose(0), pose(1), velocity(0), landmark(0, 0), landmark(0, 5), landmark(1, 0), scale(0), scale(1)]
+    ks = [pose(0), pose(1), head(0), landmark(0, 0), landmark(0, 5), landmark(1, 0), scale(0), scale(1)]
     assert len(set(ks)) == len(ks)
