@@ -41,16 +41,20 @@ def _print_replay(report) -> None:
           f"frames after {report.settle_s:g} s")  # fmt: skip
     print("summed setpoint error (the paper's metric), px; rot/pos: median body-frame error (deg, m)")
     cols = ("method", "avail", "mean +- std", "median", "rot deg", "pos m", "ms med", "ms p99", "frames/s", "rejected")
-    widths = (-10, 7, 22, 8, 7, 6, 7, 7, 9, 8)
+    widths = (-15, 7, 22, 8, 7, 6, 7, 7, 9, 8)
     print(" ".join(f"{c:<{-w}}" if w < 0 else f"{c:>{w}}" for c, w in zip(cols, widths, strict=True)))
     for s in report.summaries.values():
-        print(f"{s.method:10} {s.availability:7.1%} {s.err_mean_px:10.1f} +- {s.err_std_px:9.1f} "
+        print(f"{s.method:15} {s.availability:7.1%} {s.err_mean_px:10.1f} +- {s.err_std_px:9.1f} "
               f"{s.err_median_px:8.1f} {s.rot_median_deg:7.1f} {s.pos_median_m:6.3f} "
               f"{s.latency_median_ms:7.2f} {s.latency_p99_ms:7.2f} {s.frames_per_s:9.0f} {s.rejected:8d}")  # fmt: skip
     if "tracker" in report.summaries and "per-frame" in report.summaries:
         t, pf = report.summaries["tracker"], report.summaries["per-frame"]
-        print(f"per-frame / tracker: median {pf.err_median_px / t.err_median_px:.1f}x, "
-              f"std {pf.err_std_px / t.err_std_px:.1f}x")  # fmt: skip
+        line = (f"per-frame / tracker: median {pf.err_median_px / t.err_median_px:.1f}x, "
+                f"std {pf.err_std_px / t.err_std_px:.1f}x")  # fmt: skip
+        if "tracker (batch)" in report.summaries:
+            b = report.summaries["tracker (batch)"]
+            line += f"; tracker causal / batch: median {t.err_median_px / b.err_median_px:.2f}"
+        print(line)
 
 
 def _replay_one(log, rig, args, out_dir) -> None:

@@ -42,6 +42,7 @@ class FrameMetrics:
     batch_setpoint_err_px: np.ndarray | None = None
     rejected: int = 0  # frames the method refused (bad input), each logged with its reason
     estimates: tuple | None = None  # the Estimate (or None) of every frame, when asked for
+    batch: FrameMetrics | None = None  # the tracker's offline (batch) solution of the same frames
 
 
 @dataclass(frozen=True)
@@ -145,15 +146,32 @@ def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth
         if truth_body2cam is not None:
             rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
             pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
-    batch_err = None
-    if batch and truth is not None:
-        batch_err = np.full(n, np.nan)
-        index = {float(t): j for j, t in enumerate(t_s)}
-        for est in model.smooth():
-            j = index[est.t_s]
-            batch_err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
-    return FrameMetrics(method, np.asarray(t_s, dtype=np.float64), err, rot, pos, status, lat, batch_err,
-                        _rejected(model), None if estimates is None else tuple(estimates))  # fmt: skip
+    rejected = _rejected(model)
+    t_s = np.asarray(t_s, dtype=np.float64)
+    offline = _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) if batch else None
+    return FrameMetrics(method, t_s, err, rot, pos, status, lat, None if offline is None else offline.setpoint_err_px,
+                        rejected, None if estimates is None else tuple(estimates), offline)  # fmt: skip
+
+
+def _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) -> FrameMetrics:
+    """Score ``model.smooth()``: the frames it re-solved, its latency the batch time per frame."""
+    n = t_s.size
+    t0 = time.perf_counter()
+    smoothed = model.smooth()
+    per_frame_s = (time.perf_counter() - t0) / max(len(smoothed), 1)
+    err, rot, pos = (np.full(n, np.nan) for _ in range(3))
+    estimates = [None] * n
+    index = {float(t): j for j, t in enumerate(t_s)}
+    for est in smoothed:
+        j = index[est.t_s]
+        estimates[j] = est
+        if truth is not None:
+            err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
+        if truth_body2cam is not None:
+            rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
+            pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
+    return FrameMetrics(f"{method} (batch)", t_s, err, rot, pos, status.copy(), np.full(len(smoothed), per_frame_s),
+                        estimates=tuple(estimates) if keep_estimates else None)  # fmt: skip
 
 
 def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:

@@ -25,7 +25,8 @@ __all__ = ["ReplayReport", "replay", "read_reference", "write_outputs"]
 
 @dataclass(frozen=True)
 class ReplayReport:
-    """What :func:`replay` measured; ``metrics``/``summaries`` keyed by method, in run order."""
+    """What :func:`replay` measured; ``metrics``/``summaries`` keyed by method, in run order
+    (``"tracker (batch)"`` after ``"tracker"`` when the batch solution was computed)."""
 
     source: str
     frames: int
@@ -81,7 +82,7 @@ def read_reference(path) -> np.ndarray:
 
 
 def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, sigma_px: float = 10.0,
-           reference_px=None, settle_s: float = 1.0, progress=None) -> ReplayReport:  # fmt: skip
+           reference_px=None, settle_s: float = 1.0, batch: bool = True, progress=None) -> ReplayReport:  # fmt: skip
     """Run each method over the log's frames and score them.
 
     Parameters
@@ -91,6 +92,9 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
         The calibration the keypoints were detected in (raw pixels).
     reference_px : array_like, shape (6, 2), optional
         The setpoint to score against when the log has no ground truth.
+    batch : bool
+        Also re-solve the whole log offline with the tracker (``Tracker.smooth``), reported as
+        ``"tracker (batch)"``: the best the model can do with every frame, and its speed.
     progress : callable, optional
         ``progress(method, frames_done, frames_total)``.
 
@@ -111,8 +115,10 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
     for method in methods:
         tick = None if progress is None else (lambda j, m=method: progress(m, j, len(log)))
         m = evaluate(method, rig, log.t_s, log.left, log.right, truth, log.body2cam, standoff_m, sigma_px,
-                     keep_estimates=True, progress=tick)  # fmt: skip
+                     batch=batch and method == "tracker", keep_estimates=True, progress=tick)  # fmt: skip
         metrics[method], summaries[method] = m, summarize(m, settle_s)
+        if m.batch is not None:
+            metrics[m.batch.method], summaries[m.batch.method] = m.batch, summarize(m.batch, settle_s)
     return ReplayReport(log.source or "log", len(log), float(log.t_s[-1] - log.t_s[0]), against, standoff_m, sigma_px,
                         settle_s, metrics, summaries, None if log.has_truth else truth)  # fmt: skip
 
@@ -129,7 +135,7 @@ def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots
         for j, est in enumerate(m.estimates or ()):
             if est is not None and est.status != "lost":
                 T[j] = est.body2cam
-        path = out / f"{name}.tum"
+        path = out / f"{name.replace(' (batch)', '_batch')}.tum"
         write_tum(path, m.t_s, T, comment=f"f2f_track {name} on {report.source}")
         written.append(path)
     if plots:

@@ -41,7 +41,7 @@ def test_replay_prints_the_table_and_writes_outputs(sim_log, tmp_path, capsys):
     assert float(tracker[5]) < float(per_frame[5])  # medians (columns: method, avail, mean, +-, std, median)
     assert tracker[-1] == "0" and "against the ground truth" in out
     metrics = json.loads((tmp_path / "metrics.json").read_text())
-    assert set(metrics["methods"]) == {"tracker", "kalman", "per-frame"}
+    assert set(metrics["methods"]) == {"tracker", "tracker (batch)", "kalman", "per-frame"}
     assert metrics["methods"]["tracker"]["summary"]["err_median_px"] == pytest.approx(float(tracker[5]), abs=0.06)
     for name in ("setpoints.png", "error.png", "status.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -26,10 +26,12 @@ def log(paper_rig):
 
 def test_methods_run_side_by_side_on_the_same_frames(log, paper_rig):
     r = replay(log, paper_rig, sigma_px=5.0)
-    assert list(r.summaries) == ["tracker", "kalman", "per-frame"] and r.against == "ground truth"
+    assert list(r.summaries) == ["tracker", "tracker (batch)", "kalman", "per-frame"] and r.against == "ground truth"
     assert all(m.t_s.size == len(log) for m in r.metrics.values())
     assert r.summaries["tracker"].err_median_px < r.summaries["per-frame"].err_median_px / 10
     assert r.summaries["tracker"].availability > 0.99
+    # the offline solution of the same frames, with every frame's information, is no worse
+    assert r.summaries["tracker (batch)"].err_median_px < r.summaries["tracker"].err_median_px
     doc = json.loads(json.dumps(r.to_json()))  # plain JSON: NaN became null
     assert doc["methods"]["per-frame"]["setpoint_err_px"].count(None) == int(
         np.isnan(r.metrics["per-frame"].setpoint_err_px).sum()
@@ -71,4 +73,4 @@ def test_refused_frames_are_counted_not_dropped_silently(log, paper_rig):
 def test_outputs_are_written(log, paper_rig, tmp_path):
     r = replay(log, paper_rig, methods=("tracker", "per-frame"))
     names = sorted(p.name for p in write_outputs(r, log, paper_rig, tmp_path, plots=False))
-    assert names == ["metrics.json", "per-frame.tum", "tracker.tum"]
+    assert names == ["metrics.json", "per-frame.tum", "tracker.tum", "tracker_batch.tum"]
