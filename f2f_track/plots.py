@@ -16,7 +16,7 @@ from f2f_track.keypoints import KEYPOINTS
 
 __all__ = ["replay_figures"]
 
-_COLOURS = {"tracker": "tab:blue", "kalman": "tab:orange", "per-frame": "tab:red"}
+_COLOURS = {"tracker": "tab:blue", "tracker (batch)": "tab:cyan", "kalman": "tab:orange", "per-frame": "tab:red"}
 _STATUS_COLOURS = {"initializing": "tab:gray", "tracking": "tab:green", "coasting": "gold", "lost": "tab:red",
                    "none": "lightgray"}  # fmt: skip
 _SKELETON = [(0, 1), (2, 1), (1, 3), (2, 4), (3, 5), (4, 5)]  # nose-neck, shoulders-neck, shoulders-hips, hips
@@ -29,6 +29,13 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
 
 
 def _draw_body(ax, px, style, colour, label):
@@ -61,10 +68,7 @@ def _setpoints(report, log, rig, path: Path, n_panels: int = 4) -> Path:
     axes[0][0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"setpoints in the left image (px), standoff {report.standoff_m} m; keypoints {', '.join(KEYPOINTS)}",
                  fontsize=9)  # fmt: skip
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def _error(report, path: Path) -> Path:
@@ -76,10 +80,7 @@ def _error(report, path: Path) -> Path:
     ax.set_ylabel(f"summed setpoint error vs {report.against} (px)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def _status(report, path: Path) -> Path:
@@ -104,10 +105,7 @@ def _status(report, path: Path) -> Path:
     ax.set_yticks(range(len(names)), names)
     ax.set_xlabel("time (s)")
     ax.legend(fontsize=7, ncol=5, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def replay_figures(report, log, rig, out_dir) -> list[Path]:
