@@ -751,16 +751,20 @@ class Tracker:
 
     # ---- offline ----------------------------------------------------------------------------
 
-    def smooth(self, max_iterations: int = 50) -> list[Estimate]:
+    def smooth(self, max_iterations: int = 50, relative_tol: float = 1e-3) -> list[Estimate]:
         """Re-solve the whole log seen so far in one batch (Levenberg-Marquardt) and return one
         estimate per frame that had one causally, with the batch solution's values.
 
-        Needs ``keep_history=True``. Statuses and flags are those of the causal pass.
+        Needs ``keep_history=True``. Statuses and flags are those of the causal pass. Starting
+        from the causal estimates, Levenberg-Marquardt stops when an iteration lowers the error by
+        less than ``relative_tol`` (0.1 %: about 5 iterations; GTSAM's default 1e-5 takes twice
+        as many for a change in the setpoints far below a pixel).
         """
         if not self.config.keep_history:
             raise ValueError("smooth() needs Tracker(..., keep_history=True)")
         params = gtsam.LevenbergMarquardtParams()
         params.setMaxIterations(max_iterations)
+        params.setRelativeErrorTol(relative_tol)
         values = gtsam.LevenbergMarquardtOptimizer(self._history_graph, self._history_values, params).optimize()
         out = []
         for t_s, i, epoch, status, flags in self._history_frames:
