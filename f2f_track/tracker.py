@@ -167,8 +167,8 @@ class TrackerConfig:
     gate_px: float = 60.0
     gate_growth_px_per_s: float = 200.0
     swap_ratio: float = 0.5
-    initializing_s: float = 0.5
-    init_window_s: float = 0.4
+    initializing_s: float = 0.3
+    init_window_s: float = 0.6
     init_iterations: int = 30
     lost_after_s: float = 2.0
     max_epipolar_px: float = 40.0
@@ -491,10 +491,7 @@ class Tracker:
         poses = []
         for frame, pts in buffer:
             i = self._next_index()
-            if poses:
-                self._add_motion(graph, values, i, frame.t_s, batch=True)
-            else:
-                values.insert(keys.pose(i), self._pose)
+            values.insert(keys.pose(i), self._pose)
             self._add_head(graph, values, i, frame.t_s)
             if not poses:
                 self._new_epoch(graph, values, frame.t_s, i, prior_sigma_m)
@@ -508,9 +505,12 @@ class Tracker:
             start = gtsam.Values(values)
             for i, _ in poses:
                 start.update(keys.pose(i), pose)
-            result = gtsam.LevenbergMarquardtOptimizer(graph, start, params).optimize()
-            solutions.append((graph.error(result), result))
-        values = min(solutions, key=lambda s: s[0])[1]
+            full = gtsam.NonlinearFactorGraph(graph)
+            full.push_back(self._init_motion(poses, pose))
+            result = gtsam.LevenbergMarquardtOptimizer(full, start, params).optimize()
+            solutions.append((full.error(result), full, result))
+        _, graph, values = min(solutions, key=lambda s: s[0])
+        self._prev = poses[-2] if cfg.motion_model == "constant_velocity" else None
         t_last = buffer[-1][0].t_s
         self._stamp(stamps, poses, t_last)
         self._initialized = True
@@ -591,10 +591,34 @@ class Tracker:
         plane = tight * np.outer(n, n) + loose * (np.eye(3) - np.outer(n, n))
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
 
-    def _add_motion(self, graph, values, i: int, t_s: float, batch: bool = False) -> None:
+    def _init_motion(self, poses: list[tuple[int, float]], X: gtsam.Pose3) -> gtsam.NonlinearFactorGraph:
+        """The motion factors of the initialisation window, every frame starting at the
+        candidate pose ``X`` at rest (a linearised prior must be made per candidate: they differ
+        by up to 180 degrees). The first interval bounds the relative velocity; without the
+        constant-velocity prior inside the window, each frame's depth would be nearly free and
+        noisy disparities would inflate the body scale from the start (docs/tracker.md)."""
+        cfg = self.config
+        g = gtsam.NonlinearFactorGraph()
+        adjoint = X.inverse().AdjointMap()
+        for n in range(1, len(poses)):
+            (ia, ta), (ib, tb) = poses[n - 1], poses[n]
+            dt = tb - ta
+            if cfg.motion_model == "random_walk" or n == 1:
+                speeds = ((cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt), cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt))
+                          if cfg.motion_model == "random_walk"
+                          else (cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt))  # fmt: skip
+                g.add(gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(),
+                                               noise.pose_random_walk(*speeds, adjoint)))  # fmt: skip
+                continue
+            i0, t0 = poses[n - 2]
+            dts = (ta - t0, dt)
+            model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
+            g.add(factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), (X, X, X), dts, model))
+        return g
+
+    def _add_motion(self, graph, values, i: int, t_s: float) -> None:
         """Motion prior linking frame i to the previous frame(s); the new pose goes into
-        ``values`` at its prediction. ``batch``: a frame of the initialisation window, where the
-        candidate poses differ too much for a prior linearised at one of them."""
+        ``values`` at its prediction."""
         cfg = self.config
         dt = t_s - self._last_t
         adjoint = self._pose.inverse().AdjointMap()  # body tangent -> camera-pose tangent
@@ -603,7 +627,7 @@ class Tracker:
             sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt), cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt)
             graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
                                                noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
-        elif batch or self._prev is None:  # the first pair of a track: a bounded relative velocity
+        elif self._prev is None:  # the first pair of a track: a bounded relative velocity
             sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
             graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
                                                noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
@@ -614,7 +638,7 @@ class Tracker:
             model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
             graph.add(factors.second_difference_factor((keys.pose(i0), keys.pose(self._last_i), keys.pose(i)),
                                                        (X0, self._pose, X_i), dts, model))  # fmt: skip
-        self._prev = None if batch else (self._last_i, self._last_t)
+        self._prev = (self._last_i, self._last_t)
         values.insert(keys.pose(i), X_i)
 
     def _predicted_pose(self, t_s: float) -> gtsam.Pose3:
