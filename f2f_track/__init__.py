@@ -4,7 +4,7 @@ Conventions (frames, units, keypoint order, pixel spaces, covariance order): doc
 """
 
 from f2f_track.camera import Camera
-from f2f_track.errors import CalibrationError, F2FError, GeometryError, KeypointError, LogFormatError
+from f2f_track.errors import CalibrationError, DetectorError, F2FError, GeometryError, KeypointError, LogFormatError
 from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
 from f2f_track.ibvs import IBVSCommand, ibvs_command, ibvs_twist, interaction_matrix
 from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
@@ -39,4 +39,5 @@ __all__ = [
     "KeypointError",
     "GeometryError",
     "LogFormatError",
+    "DetectorError",
 ]

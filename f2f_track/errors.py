@@ -6,7 +6,7 @@ line and exit code 1; anything else keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError"]
+__all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError"]
 
 
 class F2FError(Exception):
@@ -44,3 +44,8 @@ class GeometryError(F2FError, ValueError):
 
 class LogFormatError(F2FError):
     """A log or DeepLabCut file is malformed; the message names the line or frame."""
+
+
+class DetectorError(F2FError, ValueError):
+    """A keypoint model, its card or an image given to it is unusable; the message names the
+    file and the card field or tensor."""

@@ -603,17 +603,21 @@ class Tracker:
         for n in range(1, len(poses)):
             (ia, ta), (ib, tb) = poses[n - 1], poses[n]
             dt = tb - ta
+            if cfg.motion_model == "random_walk":
+                root = np.sqrt(dt)
+                speeds = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
+            else:
+                speeds = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
             if cfg.motion_model == "random_walk" or n == 1:
-                speeds = ((cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt), cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt))
-                          if cfg.motion_model == "random_walk"
-                          else (cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt))  # fmt: skip
                 g.add(gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(),
                                                noise.pose_random_walk(*speeds, adjoint)))  # fmt: skip
                 continue
             i0, t0 = poses[n - 2]
             dts = (ta - t0, dt)
             model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
-            g.add(factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), (X, X, X), dts, model))
+            g.add(
+                factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), (X, X, X), dts, model)
+            )
         return g
 
     def _add_motion(self, graph, values, i: int, t_s: float) -> None:
