@@ -26,6 +26,7 @@ __all__ = [
     "segment_stats",
     "shape_from_segments",
     "mean_shape",
+    "body_segments",
     "citation",
     "RatioPrior",
     "ratio_priors",
@@ -93,6 +94,23 @@ def shape_from_segments(segments) -> np.ndarray:
         [hw / 2, torso, -HIP_BACK_M],
     ])  # fmt: skip
     return transform_points(invert_transform(body_frame(P)), P)
+
+
+def body_segments(torso_length_m: float, group: str = "pooled", rng: np.random.Generator | None = None
+                  ) -> dict[str, float]:  # fmt: skip
+    """Limb lengths, head size and girths (metres, ``body_segments`` of the JSON) of a body with
+    the given torso length: the survey's Gaussian conditioned on it, its mean or, with ``rng``, a
+    draw. For drawing divers (:mod:`f2f_track.sim.render`); the tracker does not use these."""
+    if group not in ("female", "male", "pooled"):
+        raise ValueError(f"group must be 'female', 'male' or 'pooled', got {group!r}")
+    doc = _doc()
+    names, g = doc["body_segments"], doc["body"][group]
+    mean, cov = np.array(g["mean"]), np.array(g["cov"])
+    gain = cov[1:, 0] / cov[0, 0]  # torso length is the first segment
+    cond_mean = mean[1:] + gain * (torso_length_m - mean[0])
+    cond_cov = cov[1:, 1:] - np.outer(gain, cov[0, 1:])
+    values = cond_mean if rng is None else rng.multivariate_normal(cond_mean, cond_cov)
+    return dict(zip(names[1:], np.maximum(values, 0.01).tolist(), strict=True))
 
 
 def mean_shape(group: str = "pooled") -> np.ndarray:
