@@ -11,6 +11,8 @@ from f2f_track.errors import F2FError
 
 __all__ = ["main"]
 
+DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
+
 
 class _Progress:
     """A one-line progress bar on stderr for long runs (the library only calls back)."""
@@ -137,6 +139,42 @@ def _table1(args) -> None:
         print(f"{row:16} {'per-frame':9}{pf}\n{'':16} {'tracker':9}{tr}\n{'':16} {'ratio':9}{ratio}")
 
 
+def _track(args) -> None:
+    from f2f_track.detect import KeypointDetector
+    from f2f_track.errors import ImageError
+    from f2f_track.image_replay import folder_pairs, track_images, video_pairs
+    from f2f_track.tracker import Tracker
+
+    rig = _load_rig(args.rig)
+    detector = KeypointDetector.load(args.model)
+    if args.bag is not None:
+        from f2f_track.io.bag import BagPairs
+
+        if not (args.left_topic and args.right_topic):
+            raise ImageError("--bag needs --left-topic and --right-topic")
+        frames = BagPairs(args.bag, args.left_topic, args.right_topic)
+    elif args.left is None or args.right is None:
+        raise ImageError("give --left and --right (image folders or videos), or --bag")
+    elif args.left.is_dir():
+        frames = folder_pairs(args.left, args.right, args.rate_hz)
+    else:
+        frames = video_pairs(args.left, args.right, args.rate_hz)
+    args.out.mkdir(parents=True, exist_ok=True)
+    log_path = args.out / "log.jsonl"
+
+    def progress(done: int) -> None:
+        print(f"\r  {done} frames", end="", file=sys.stderr, flush=True)
+
+    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
+    counts = track_images(frames, rig, detector, log_path, tracker,
+                          args.out / "overlays" if args.overlays else None, progress)  # fmt: skip
+    print(file=sys.stderr)
+    unpaired = getattr(frames, "unpaired", 0)
+    print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
+          f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
+          f"{unpaired} unpaired images skipped; log {log_path}")  # fmt: skip
+
+
 def _demo(args) -> None:
     from f2f_track.demo import DEMO_LOGS
     from f2f_track.io.log import read_log
@@ -256,6 +294,20 @@ def build_parser() -> argparse.ArgumentParser:
     t1.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     t1.add_argument("--seed", type=int, default=0, help="random seed")
     t1.set_defaults(func=_table1)
+    tr = sub.add_parser("track", help="detect keypoints in stereo images, track, write a log (and overlays)")
+    tr.add_argument("--left", type=Path, help="left image folder or video")
+    tr.add_argument("--right", type=Path, help="right image folder or video")
+    tr.add_argument("--bag", type=Path, help="a ROS 1 .bag or a rosbag2 folder (sqlite3 or MCAP)")
+    tr.add_argument("--left-topic", help="left image topic in --bag")
+    tr.add_argument("--right-topic", help="right image topic in --bag")
+    _add_rig(tr)
+    tr.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
+    tr.add_argument("--out", type=Path, default=Path("track_out"), help="folder for log.jsonl and overlays")
+    tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")
+    tr.add_argument("--rate-hz", type=float, default=15.0, help="frame rate of image folders, Hz")
+    tr.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    tr.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the tracker assumes, pixels")
+    tr.set_defaults(func=_track)
     bench = sub.add_parser("bench", help="benchmarks that print figures")
     bench_sub = bench.add_subparsers(dest="target", required=True)
     bt = bench_sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")

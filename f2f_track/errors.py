@@ -6,7 +6,8 @@ line and exit code 1; anything else keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError"]
+__all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError",
+           "ImageError"]  # fmt: skip
 
 
 class F2FError(Exception):
@@ -49,3 +50,7 @@ class LogFormatError(F2FError):
 class DetectorError(F2FError, ValueError):
     """A keypoint model, its card or an image given to it is unusable; the message names the
     file and the card field or tensor."""
+
+
+class ImageError(F2FError):
+    """An image or video cannot be read, or does not fit the rig; the message names the file."""

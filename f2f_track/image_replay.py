@@ -1,0 +1,143 @@
+"""From stereo images to a log: detect keypoints in both views, track, write the log and overlays.
+
+Sources of stereo frames (:class:`StereoFrame`): two image folders (paired in sorted file-name
+order), two videos (paired frame by frame), or a ROS 1 / ROS 2 bag (:mod:`f2f_track.io.bag`).
+Every frame's images must have the rig's image size. :func:`track_images` runs the detector and
+the tracker and writes the log format of :mod:`f2f_track.io.log` (so ``f2f-track replay``
+evaluates it), and, on request, overlay PNGs with the keypoints, the setpoint and the status.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from f2f_track.errors import ImageError
+from f2f_track.estimate import Estimate
+from f2f_track.io.log import LogWriter
+from f2f_track.rig import StereoRig
+from f2f_track.tracker import Tracker
+
+__all__ = ["IMAGE_SUFFIXES", "StereoFrame", "folder_pairs", "video_pairs", "track_images", "draw_overlay"]
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm")
+
+
+@dataclass(frozen=True)
+class StereoFrame:
+    """One stereo frame: time (s), both images (H, W, 3) uint8 BGR, where they came from."""
+
+    t_s: float
+    left: np.ndarray
+    right: np.ndarray
+    source: tuple[str, str]
+
+
+def _read(path: Path) -> np.ndarray:
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if img is None:
+        raise ImageError(f"{path}: cannot read as an image")
+    return img
+
+
+def _images(folder: Path) -> list[Path]:
+    if not folder.is_dir():
+        raise ImageError(f"{folder}: not a folder of images")
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    if not files:
+        raise ImageError(f"{folder}: no images ({', '.join(IMAGE_SUFFIXES)})")
+    return files
+
+
+def folder_pairs(left_dir, right_dir, rate_hz: float = 15.0, timestamps=None) -> Iterator[StereoFrame]:
+    """Pairs of images from two folders in sorted file-name order; times from ``rate_hz`` or one
+    per pair from ``timestamps`` (an array). Raises ImageError for unequal counts."""
+    left, right = _images(Path(left_dir)), _images(Path(right_dir))
+    if len(left) != len(right):
+        raise ImageError(f"{left_dir} has {len(left)} images, {right_dir} {len(right)}: they must pair one to one")
+    t = np.arange(len(left)) / rate_hz if timestamps is None else np.asarray(timestamps, dtype=np.float64)
+    if t.size != len(left):
+        raise ImageError(f"{t.size} timestamps for {len(left)} image pairs")
+    for j, (lp, rp) in enumerate(zip(left, right, strict=True)):
+        yield StereoFrame(float(t[j]), _read(lp), _read(rp), (str(lp), str(rp)))
+
+
+def video_pairs(left_video, right_video, rate_hz: float | None = None) -> Iterator[StereoFrame]:
+    """Frames of two videos, paired frame by frame; times from the left video's frame rate (or
+    ``rate_hz``). Stops at the shorter video."""
+    caps = [cv2.VideoCapture(str(v)) for v in (left_video, right_video)]
+    for cap, v in zip(caps, (left_video, right_video), strict=True):
+        if not cap.isOpened():
+            raise ImageError(f"{v}: cannot open as a video")
+    fps = rate_hz or caps[0].get(cv2.CAP_PROP_FPS) or 15.0
+    j = 0
+    try:
+        while True:
+            ok_l, left = caps[0].read()
+            ok_r, right = caps[1].read()
+            if not (ok_l and ok_r):
+                return
+            yield StereoFrame(j / fps, left, right, (f"{left_video}#{j}", f"{right_video}#{j}"))
+            j += 1
+    finally:
+        for cap in caps:
+            cap.release()
+
+
+def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate | None, pcutoff: float) -> np.ndarray:
+    """The left image with the detections (crosses; grey below the cut-off), the setpoint (circles)
+    and the status."""
+    out = image.copy()
+    for u, v, lik in detections:
+        if np.isfinite(u):
+            colour = (0, 255, 0) if lik >= pcutoff else (128, 128, 128)
+            cv2.drawMarker(out, (int(round(u)), int(round(v))), colour, cv2.MARKER_CROSS, 12, 2)
+    text = "no estimate"
+    if estimate is not None:
+        for u, v in estimate.setpoint_px:
+            cv2.circle(out, (int(round(u)), int(round(v))), 7, (0, 200, 255), 2)
+        for u, v in estimate.features_px:
+            cv2.circle(out, (int(round(u)), int(round(v))), 3, (255, 80, 0), -1)
+        text = f"{estimate.status}  {estimate.body2cam[2, 3]:.2f} m"
+    cv2.putText(out, text, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 2)
+    return out
+
+
+def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | None = None,
+                 overlay_dir=None, progress: Callable[[int], None] | None = None) -> dict:  # fmt: skip
+    """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`).
+
+    Returns counts: ``frames``, ``estimates`` and the tracker's statuses.
+
+    Raises
+    ------
+    ImageError
+        An image that cannot be read, or whose size differs from the rig's (naming the file).
+    """
+    tracker = tracker or Tracker(rig)
+    overlay = Path(overlay_dir) if overlay_dir is not None else None
+    if overlay is not None:
+        overlay.mkdir(parents=True, exist_ok=True)
+    counts: dict[str, int] = {"frames": 0, "estimates": 0}
+    with LogWriter(log_path, rig, {"source": "images", "detector": getattr(detector, "source", "")}) as log:
+        for j, frame in enumerate(frames):
+            for img, name in ((frame.left, frame.source[0]), (frame.right, frame.source[1])):
+                if (img.shape[1], img.shape[0]) != rig.size:
+                    raise ImageError(f"{name}: image size {img.shape[1]}x{img.shape[0]} does not match the rig's "
+                                     f"{rig.size[0]}x{rig.size[1]}")  # fmt: skip
+            left, right = detector.stereo(frame.left, frame.right)
+            log.write(frame.t_s, left, right, images=frame.source)
+            est = tracker.update(frame.t_s, left, right)
+            counts["frames"] += 1
+            if est is not None:
+                counts["estimates"] += 1
+                counts[est.status] = counts.get(est.status, 0) + 1
+            if overlay is not None:
+                cv2.imwrite(str(overlay / f"{j:06d}.png"), draw_overlay(frame.left, left, est, tracker.config.pcutoff))
+            if progress is not None and j % 50 == 0:
+                progress(j)
+    return counts
