@@ -23,7 +23,7 @@ from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
-__all__ = ["TrackerBench", "bench_tracker", "floor_latencies_s", "rss_mb"]
+__all__ = ["TrackerBench", "DetectorBench", "bench_tracker", "bench_detector", "floor_latencies_s", "rss_mb"]
 
 
 def rss_mb() -> float:
@@ -158,3 +158,52 @@ def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standof
             rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
                                     float(np.median(b[np.isfinite(b)]))))  # fmt: skip
     return rows
+
+
+@dataclass(frozen=True)
+class DetectorBench:
+    model: str
+    input_size: tuple[int, int]
+    images_per_s: float
+    detect_pair_median_ms: float
+    frame_median_ms: float
+    frame_p99_ms: float
+    frames: int
+
+    @property
+    def frames_per_s(self) -> float:
+        return 1e3 / self.frame_median_ms
+
+
+def bench_detector(rig: StereoRig, model_path, frames: int = 90, seed: int = 0) -> DetectorBench:
+    """Images per second of the model alone at its input size (batches of two, as a stereo frame
+    goes), and the end-to-end latency per stereo frame (preprocess, detect both views, decode,
+    track) on a rendered dive; rendering is not timed."""
+    from f2f_track.detect import KeypointDetector
+    from f2f_track.sim.scenes import scenario_frames
+
+    det = KeypointDetector.load(model_path)
+    W, H = det.card.input_size
+    shape = (2, 3, H, W) if det.card.input_layout == "NCHW" else (2, H, W, 3)
+    x = np.zeros(shape, np.float32)
+    det.session.run(None, {det.session.get_inputs()[0].name: x})
+    reps = 20
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        det.session.run(None, {det.session.get_inputs()[0].name: x})
+    images_per_s = 2 * reps / (time.perf_counter() - t0)
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=frames / 15.0)
+    sc = make_scenario(spec, rig, DetectorModel(), seed=seed)
+    tracker = Tracker(rig)
+    pair, total = [], []
+    for frame in scenario_frames(sc, seed=seed):
+        t0 = time.perf_counter()
+        left, right = det.stereo(frame.left, frame.right)
+        t1 = time.perf_counter()
+        tracker.update(frame.t_s, left, right)
+        t2 = time.perf_counter()
+        pair.append(t1 - t0)
+        total.append(t2 - t0)
+    total_ms = np.array(total[10:]) * 1e3
+    return DetectorBench(str(model_path), (W, H), float(images_per_s), float(np.median(pair[10:]) * 1e3),
+                         float(np.median(total_ms)), float(np.percentile(total_ms, 99)), len(total))  # fmt: skip

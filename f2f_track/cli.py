@@ -7,6 +7,8 @@ import logging
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from f2f_track.errors import F2FError
 
 __all__ = ["main"]
@@ -175,10 +177,49 @@ def _track(args) -> None:
           f"{unpaired} unpaired images skipped; log {log_path}")  # fmt: skip
 
 
+def _demo_images(args) -> None:
+    import dataclasses
+
+    import cv2
+
+    from f2f_track.detect import KeypointDetector
+    from f2f_track.image_replay import draw_overlay
+    from f2f_track.io.log import write_log
+    from f2f_track.render_eval import detect_dive
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+    from f2f_track.tracker import Tracker
+
+    rig = _load_rig(None)
+    detector = KeypointDetector.load(args.model)
+    spec = dataclasses.replace(SCENARIOS["side_on"], duration_s=args.duration_s)
+    scenario = make_scenario(spec, rig, DetectorModel(), seed=args.seed)
+    out = args.out / "images"
+    (out / "overlays").mkdir(parents=True, exist_ok=True)
+    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
+
+    def overlay(j, frame, left, right):
+        est = tracker.update(frame.t_s, left, right)
+        cv2.imwrite(str(out / "overlays" / f"{j:06d}.png"), draw_overlay(frame.left, left, est, tracker.config.pcutoff))
+        if j % 30 == 0:
+            print(f"\r  rendered and detected {j}/{scenario.t_s.size} frames", end="", file=sys.stderr, flush=True)
+
+    log, seconds = detect_dive(detector, scenario, seed=args.seed, frame_callback=overlay)
+    print(file=sys.stderr)
+    write_log(out / "log.jsonl", log)
+    print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered side-on dive "
+          f"({args.duration_s:.0f} s), detected by {args.model.name} at {np.median(seconds) * 1e3:.0f} ms per stereo "
+          f"pair; overlays and log in {out}")  # fmt: skip
+    _replay_one(log, rig, args, out)
+
+
 def _demo(args) -> None:
     from f2f_track.demo import DEMO_LOGS
     from f2f_track.io.log import read_log
 
+    if args.images:
+        _demo_images(args)
+        return
     print("f2f_track demo: the shipped logs replayed through the tracker, the Kalman baseline and the per-frame "
           "method (simulated dives with ground truth; `f2f-track simulate` made them)")  # fmt: skip
     for path in DEMO_LOGS:
@@ -233,6 +274,18 @@ def _bench_accuracy(args) -> None:
               f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
 
 
+def _bench_detector(args) -> None:
+    from f2f_track.bench import bench_detector
+
+    rig = _load_rig(args.rig)
+    r = bench_detector(rig, args.model, args.frames, args.seed)
+    print(f"detector bench: {r.model}, input {r.input_size[0]}x{r.input_size[1]}, rig {rig.size[0]}x{rig.size[1]}")
+    print(f"  model alone     {r.images_per_s:7.1f} images/s (batches of two)")
+    print(f"  detect a pair   median {r.detect_pair_median_ms:6.1f} ms (resize, normalise, one call, decode)")
+    print(f"  end to end      median {r.frame_median_ms:6.1f} ms, p99 {r.frame_p99_ms:6.1f} ms per stereo frame "
+          f"(both views + tracker) = {r.frames_per_s:.1f} frames/s over {r.frames} rendered frames")  # fmt: skip
+
+
 def _add_rig(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
 
@@ -258,6 +311,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="replay the shipped logs: the side-by-side table and the plots")
     demo.add_argument("--out", type=Path, default=Path("demo_out"), help="folder for the plots and metrics")
+    demo.add_argument("--images", action="store_true", help="render a stereo dive, detect keypoints, track")
+    demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
+    demo.add_argument("--duration-s", type=float, default=10.0, help="with --images: length of the dive, seconds")
+    demo.add_argument("--seed", type=int, default=0, help="with --images: random seed")
     _add_replay_options(demo)
     demo.set_defaults(func=_demo)
     rp = sub.add_parser("replay", help="run the methods side by side on a logged dive and score them")
@@ -318,6 +375,12 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.set_defaults(func=_bench)
+    bd = bench_sub.add_parser("detector", help="keypoint model speed, and end-to-end frame latency")
+    _add_rig(bd)
+    bd.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
+    bd.add_argument("--frames", type=int, default=90, help="rendered stereo frames to time end to end")
+    bd.add_argument("--seed", type=int, default=0, help="random seed")
+    bd.set_defaults(func=_bench_detector)
     ba = bench_sub.add_parser("accuracy", help="every method on every scenario against ground truth")
     _add_rig(ba)
     ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")

@@ -178,3 +178,36 @@ def test_bad_images_are_named(folders, bright_spot_detector, paper_rig, tmp_path
         list(folder_pairs(small, small))
     with pytest.raises(ImageError, match="cannot open as a video"):
         list(video_pairs(tmp_path / "none.mp4", tmp_path / "none.mp4"))
+
+
+def test_track_command_on_folders(folders, bright_spot_detector, tmp_path, capsys):
+    from f2f_track.cli import main
+
+    argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model",
+            bright_spot_detector.source, "--out", str(tmp_path), "--overlays", "--rate-hz", "10"]  # fmt: skip
+    assert main(argv) == 0
+    assert f"tracked {N_FRAMES} stereo frames" in capsys.readouterr().out
+    assert len(read_log(tmp_path / "log.jsonl")) == N_FRAMES and len(list((tmp_path / "overlays").glob("*.png"))) == N_FRAMES
+    assert main(["track", "--bag", str(tmp_path / "none"), "--model", bright_spot_detector.source]) == 1
+    assert "--bag needs --left-topic and --right-topic" in capsys.readouterr().err
+
+
+def test_detect_dive_carries_the_ground_truth(paper_rig):
+    import dataclasses
+
+    from f2f_track.render_eval import detect_dive
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+
+    class Fixed:
+        source = "fixed"
+
+        def stereo(self, left, right):
+            assert left.shape == (480, 640, 3) and right.shape == (480, 640, 3)
+            return np.full((6, 3), 0.5), np.full((6, 3), 0.25)
+
+    sc = make_scenario(dataclasses.replace(SCENARIOS["station_keeping"], duration_s=0.5), paper_rig, seed=1)
+    seen = []
+    log, seconds = detect_dive(Fixed(), sc, seed=2, frame_callback=lambda j, f, l, r: seen.append(j))
+    assert len(log) == sc.t_s.size == len(seen) == seconds.size
+    np.testing.assert_array_equal(log.body2cam, sc.body2cam)
+    assert (log.left == 0.5).all() and (log.right == 0.25).all() and log.meta["detector"] == "fixed"

@@ -18,7 +18,7 @@ from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 from f2f_track.sim.render import POSES, StereoRender, Water, render_stereo
 from f2f_track.sim.scenarios import BoxOccluder, sample_shape
 
-__all__ = ["Scene", "random_scene", "render_scene"]
+__all__ = ["Scene", "random_scene", "render_scene", "scenario_frames"]
 
 
 @dataclass(frozen=True)
@@ -62,3 +62,20 @@ def render_scene(scene: Scene, rig: StereoRig, rng: np.random.Generator) -> Ster
     """Both views of ``scene`` through ``rig`` (the box, if any, at ``x0_m``)."""
     return render_stereo(rig, scene.body2cam, scene.shape_body, rng, pose=scene.pose, water=scene.water,
                          kick=scene.kick, box=scene.box, t_s=0.0)  # fmt: skip
+
+
+def scenario_frames(scenario, water: Water | None = None, seed: int = 0, pose: str = "relaxed"):
+    """Render every frame of a :class:`~f2f_track.sim.scenarios.Scenario` (its poses and
+    articulated shapes, one water for the whole dive, a slow flutter kick): an iterator of
+    :class:`~f2f_track.image_replay.StereoFrame`. The scenario's own detections are not used; its
+    ground truth stays valid for what a detector finds in these images."""
+    from f2f_track.image_replay import StereoFrame
+
+    rng = np.random.default_rng(seed)
+    water = water or Water.sample(rng)
+    for j, t in enumerate(scenario.t_s):
+        r = render_stereo(scenario.rig, scenario.body2cam[j], scenario.shape_body[j], rng, pose=pose, water=water,
+                          kick=0.3 * np.sin(2 * np.pi * t / 1.5))  # fmt: skip
+        yield StereoFrame(
+            float(t), r.left, r.right, (f"render:{scenario.name}:{j}:left", f"render:{scenario.name}:{j}:right")
+        )
