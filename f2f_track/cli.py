@@ -168,8 +168,8 @@ def _track(args) -> None:
         print(f"\r  {done} frames", end="", file=sys.stderr, flush=True)
 
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
-    counts = track_images(frames, rig, detector, log_path, tracker,
-                          args.out / "overlays" if args.overlays else None, progress)  # fmt: skip
+    counts = track_images(frames, rig, detector, log_path, tracker, args.out / "overlays" if args.overlays else None,
+                          progress, args.overlay_video, args.rate_hz)  # fmt: skip
     print(file=sys.stderr)
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
@@ -361,6 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
     tr.add_argument("--out", type=Path, default=Path("track_out"), help="folder for log.jsonl and overlays")
     tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")
+    tr.add_argument("--overlay-video", type=Path, help="write the overlays as a Motion-JPEG .avi too")
     tr.add_argument("--rate-hz", type=float, default=15.0, help="frame rate of image folders, Hz")
     tr.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     tr.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the tracker assumes, pixels")

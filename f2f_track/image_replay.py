@@ -108,10 +108,13 @@ def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate |
 
 
 def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | None = None,
-                 overlay_dir=None, progress: Callable[[int], None] | None = None) -> dict:  # fmt: skip
+                 overlay_dir=None, progress: Callable[[int], None] | None = None, overlay_video=None,
+                 video_fps: float = 15.0) -> dict:  # fmt: skip
     """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`).
 
-    Returns counts: ``frames``, ``estimates`` and the tracker's statuses.
+    Overlays (:func:`draw_overlay`) go to ``overlay_dir`` as PNGs and/or to ``overlay_video``
+    (Motion-JPEG AVI at ``video_fps``). Returns counts: ``frames``, ``estimates`` and the
+    tracker's statuses.
 
     Raises
     ------
@@ -123,6 +126,11 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
     if overlay is not None:
         overlay.mkdir(parents=True, exist_ok=True)
     counts: dict[str, int] = {"frames": 0, "estimates": 0}
+    video = None
+    if overlay_video is not None:
+        video = cv2.VideoWriter(str(overlay_video), cv2.VideoWriter_fourcc(*"MJPG"), video_fps, rig.size)
+        if not video.isOpened():
+            raise ImageError(f"{overlay_video}: cannot write a video there")
     with LogWriter(log_path, rig, {"source": "images", "detector": getattr(detector, "source", "")}) as log:
         for j, frame in enumerate(frames):
             for img, name in ((frame.left, frame.source[0]), (frame.right, frame.source[1])):
@@ -136,8 +144,14 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
             if est is not None:
                 counts["estimates"] += 1
                 counts[est.status] = counts.get(est.status, 0) + 1
-            if overlay is not None:
-                cv2.imwrite(str(overlay / f"{j:06d}.png"), draw_overlay(frame.left, left, est, tracker.config.pcutoff))
+            if overlay is not None or video is not None:
+                drawn = draw_overlay(frame.left, left, est, tracker.config.pcutoff)
+                if overlay is not None:
+                    cv2.imwrite(str(overlay / f"{j:06d}.png"), drawn)
+                if video is not None:
+                    video.write(drawn)
             if progress is not None and j % 50 == 0:
                 progress(j)
+    if video is not None:
+        video.release()
     return counts

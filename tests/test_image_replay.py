@@ -184,10 +184,16 @@ def test_track_command_on_folders(folders, bright_spot_detector, tmp_path, capsy
     from f2f_track.cli import main
 
     argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model",
-            bright_spot_detector.source, "--out", str(tmp_path), "--overlays", "--rate-hz", "10"]  # fmt: skip
+            bright_spot_detector.source, "--out", str(tmp_path), "--overlays", "--rate-hz", "10",
+            "--overlay-video", str(tmp_path / "overlay.avi")]  # fmt: skip
     assert main(argv) == 0
     assert f"tracked {N_FRAMES} stereo frames" in capsys.readouterr().out
-    assert len(read_log(tmp_path / "log.jsonl")) == N_FRAMES and len(list((tmp_path / "overlays").glob("*.png"))) == N_FRAMES
+    assert (
+        len(read_log(tmp_path / "log.jsonl")) == N_FRAMES
+        and len(list((tmp_path / "overlays").glob("*.png"))) == N_FRAMES
+    )
+    video = cv2.VideoCapture(str(tmp_path / "overlay.avi"))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == N_FRAMES
     assert main(["track", "--bag", str(tmp_path / "none"), "--model", bright_spot_detector.source]) == 1
     assert "--bag needs --left-topic and --right-topic" in capsys.readouterr().err
 
