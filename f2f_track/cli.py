@@ -192,9 +192,9 @@ def _demo_images(args) -> None:
 
     rig = _load_rig(None)
     detector = KeypointDetector.load(args.model)
-    spec = dataclasses.replace(SCENARIOS["side_on"], duration_s=args.duration_s)
+    spec = dataclasses.replace(SCENARIOS[args.scenario], duration_s=args.duration_s)
     scenario = make_scenario(spec, rig, DetectorModel(), seed=args.seed)
-    out = args.out / "images"
+    out = args.out / f"images_{args.scenario}"
     (out / "overlays").mkdir(parents=True, exist_ok=True)
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
 
@@ -207,7 +207,7 @@ def _demo_images(args) -> None:
     log, seconds = detect_dive(detector, scenario, seed=args.seed, frame_callback=overlay)
     print(file=sys.stderr)
     write_log(out / "log.jsonl", log)
-    print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered side-on dive "
+    print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered {args.scenario} dive "
           f"({args.duration_s:.0f} s), detected by {args.model.name} at {np.median(seconds) * 1e3:.0f} ms per stereo "
           f"pair; overlays and log in {out}")  # fmt: skip
     _replay_one(log, rig, args, out)
@@ -315,6 +315,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
     demo.add_argument("--duration-s", type=float, default=10.0, help="with --images: length of the dive, seconds")
     demo.add_argument("--seed", type=int, default=0, help="with --images: random seed")
+    from f2f_track.sim.scenarios import SCENARIOS
+
+    demo.add_argument("--scenario", default="side_on", choices=tuple(SCENARIOS), help="with --images: the dive")
     _add_replay_options(demo)
     demo.set_defaults(func=_demo)
     rp = sub.add_parser("replay", help="run the methods side by side on a logged dive and score them")
