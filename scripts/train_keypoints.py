@@ -1,9 +1,9 @@
 """Train the shipped keypoint model on rendered divers, export it to ONNX, write its card.
 
-Usage: python scripts/train_keypoints.py [--out models/f2f_diver_small] [--steps 3000] [--seed 0]
+Usage: python scripts/train_keypoints.py [--out models/f2f_diver_small] [--steps 4000] [--seed 0]
 Needs the training extra (PyTorch, CPU is enough): pip install '.[train]'. Reproducible: every
 random draw (scenes, water, noise, weights, batches) comes from --seed. On this project's 2-core
-machine the default run takes about 40 minutes; see models/README.md.
+machine the default run takes about 45 minutes (43 to train); see models/README.md.
 
 Data: --train-pairs stereo pairs rendered by f2f_track.sim.render through the 640x480 example rig
 (both views used), scaled to the network input (256x192, what the detector's letterbox does to a
@@ -165,9 +165,9 @@ def evaluate(onnx_path: Path, n_pairs: int, seed: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("models/f2f_diver_small"))
-    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--batch", type=int, default=24)
-    ap.add_argument("--train-pairs", type=int, default=3000)
+    ap.add_argument("--train-pairs", type=int, default=4000)
     ap.add_argument("--val-pairs", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=2)

@@ -199,3 +199,23 @@ def test_onnxruntime_is_not_imported_with_the_package():
         subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
         == "False"
     )
+
+
+def test_the_shipped_model_finds_rendered_divers(paper_rig):
+    """A regression guard on models/f2f_diver_small.onnx: held-out renders (seed 2024, not used
+    in training) are detected within its card's accuracy, give or take the small sample."""
+    from pathlib import Path
+
+    from f2f_track.sim.scenes import random_scene, render_scene
+
+    model = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
+    det = KeypointDetector.load(model)
+    assert "unknown" in det.card.description and "render" in det.card.description  # it says what it is
+    rng = np.random.default_rng(2024)
+    errors = []
+    for _ in range(10):
+        r = render_scene(random_scene(rng, paper_rig), paper_rig, rng)
+        left, right = det.stereo(r.left, r.right)
+        for kp, uv, vis in ((left, r.uv_left, r.visible_left), (right, r.uv_right, r.visible_right)):
+            errors += list(np.linalg.norm(kp[vis, :2] - uv[vis], axis=1))
+    assert len(errors) > 60 and np.mean(errors) < 12.0 and np.median(errors) < 6.0
