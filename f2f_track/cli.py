@@ -137,7 +137,7 @@ def _table1(args) -> None:
         tr = "".join(
             f" | {c.tracker_mean_px:14.1f} +- {c.tracker_std_px:12.1f} (n={c.tracker_frames:2d})" for c in mine
         )
-        ratio = "".join(f" | {f'{c.ratio:.1f}x':^38}" for c in mine)
+        ratio = "".join(f" | {f'{c.ratio:.1f}x' if c.per_frame_frames else 'no per-frame estimate':^38}" for c in mine)
         print(f"{row:16} {'per-frame':9}{pf}\n{'':16} {'tracker':9}{tr}\n{'':16} {'ratio':9}{ratio}")
 
 
