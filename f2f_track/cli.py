@@ -204,12 +204,14 @@ def _demo_images(args) -> None:
         if j % 30 == 0:
             print(f"\r  rendered and detected {j}/{scenario.t_s.size} frames", end="", file=sys.stderr, flush=True)
 
-    log, seconds = detect_dive(detector, scenario, seed=args.seed, frame_callback=overlay)
+    log, seconds, errors = detect_dive(detector, scenario, seed=args.seed, frame_callback=overlay)
     print(file=sys.stderr)
     write_log(out / "log.jsonl", log)
     print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered {args.scenario} dive "
           f"({args.duration_s:.0f} s), detected by {args.model.name} at {np.median(seconds) * 1e3:.0f} ms per stereo "
           f"pair; overlays and log in {out}")  # fmt: skip
+    print(f"detector on the {errors.size} keypoints visible in the renders: mean error {errors.mean():.1f} px, "
+          f"median {np.median(errors):.1f} px (raw {rig.size[0]}x{rig.size[1]} pixels)")  # fmt: skip
     _replay_one(log, rig, args, out)
 
 

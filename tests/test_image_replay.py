@@ -213,7 +213,8 @@ def test_detect_dive_carries_the_ground_truth(paper_rig):
 
     sc = make_scenario(dataclasses.replace(SCENARIOS["station_keeping"], duration_s=0.5), paper_rig, seed=1)
     seen = []
-    log, seconds = detect_dive(Fixed(), sc, seed=2, frame_callback=lambda j, frame, kl, kr: seen.append(j))
+    log, seconds, errors = detect_dive(Fixed(), sc, seed=2, frame_callback=lambda j, frame, kl, kr: seen.append(j))
     assert len(log) == sc.t_s.size == len(seen) == seconds.size
+    assert errors.size > 0 and (errors > 100).all()  # a detector that answers (0.5, 0.5) everywhere is far off
     np.testing.assert_array_equal(log.body2cam, sc.body2cam)
     assert (log.left == 0.5).all() and (log.right == 0.25).all() and log.meta["detector"] == "fixed"

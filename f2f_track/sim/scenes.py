@@ -64,11 +64,14 @@ def render_scene(scene: Scene, rig: StereoRig, rng: np.random.Generator) -> Ster
                          kick=scene.kick, box=scene.box, t_s=0.0)  # fmt: skip
 
 
-def scenario_frames(scenario, water: Water | None = None, seed: int = 0, pose: str = "relaxed"):
+def scenario_frames(
+    scenario, water: Water | None = None, seed: int = 0, pose: str = "relaxed", with_render: bool = False
+):
     """Render every frame of a :class:`~f2f_track.sim.scenarios.Scenario` (its poses and
     articulated shapes, one water for the whole dive, a slow flutter kick): an iterator of
-    :class:`~f2f_track.image_replay.StereoFrame`. The scenario's own detections are not used; its
-    ground truth stays valid for what a detector finds in these images."""
+    :class:`~f2f_track.image_replay.StereoFrame` (with ``with_render``, of ``(frame, StereoRender)``
+    pairs, for the rendered keypoints and their visibility). The scenario's own detections are not
+    used; its ground truth stays valid for what a detector finds in these images."""
     from f2f_track.image_replay import StereoFrame
 
     rng = np.random.default_rng(seed)
@@ -76,6 +79,7 @@ def scenario_frames(scenario, water: Water | None = None, seed: int = 0, pose: s
     for j, t in enumerate(scenario.t_s):
         r = render_stereo(scenario.rig, scenario.body2cam[j], scenario.shape_body[j], rng, pose=pose, water=water,
                           kick=0.3 * np.sin(2 * np.pi * t / 1.5))  # fmt: skip
-        yield StereoFrame(
+        frame = StereoFrame(
             float(t), r.left, r.right, (f"render:{scenario.name}:{j}:left", f"render:{scenario.name}:{j}:right")
         )
+        yield (frame, r) if with_render else frame
