@@ -307,21 +307,21 @@ def _add_dlc_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--timestamps", type=Path, help="file of one timestamp (s) per frame")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
-    ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
-    sub = ap.add_subparsers(dest="command", required=True)
+def _parser_demo(sub) -> None:
+    from f2f_track.sim.scenarios import SCENARIOS
+
     demo = sub.add_parser("demo", help="replay the shipped logs: the side-by-side table and the plots")
     demo.add_argument("--out", type=Path, default=Path("demo_out"), help="folder for the plots and metrics")
     demo.add_argument("--images", action="store_true", help="render a stereo dive, detect keypoints, track")
     demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
     demo.add_argument("--duration-s", type=float, default=10.0, help="with --images: length of the dive, seconds")
     demo.add_argument("--seed", type=int, default=0, help="with --images: random seed")
-    from f2f_track.sim.scenarios import SCENARIOS
-
     demo.add_argument("--scenario", default="side_on", choices=tuple(SCENARIOS), help="with --images: the dive")
     _add_replay_options(demo)
     demo.set_defaults(func=_demo)
+
+
+def _parser_replay(sub) -> None:
     rp = sub.add_parser("replay", help="run the methods side by side on a logged dive and score them")
     rp.add_argument("log", type=Path, nargs="?", help="an f2f_track log (.jsonl); or use --dlc")
     _add_rig(rp)
@@ -333,6 +333,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-plots", action="store_true", help="with --out: metrics and trajectories only")
     _add_replay_options(rp)
     rp.set_defaults(func=_replay)
+
+
+def _parser_import_dlc(sub) -> None:
     im = sub.add_parser("import-dlc", help="convert a DeepLabCut CSV/H5 pair into an f2f_track log")
     im.add_argument("left", type=Path, help="left camera's DeepLabCut output (.csv or .h5)")
     im.add_argument("right", type=Path, help="right camera's DeepLabCut output (.csv or .h5)")
@@ -340,6 +343,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_rig(im)
     _add_dlc_options(im)
     im.set_defaults(func=_import_dlc)
+
+
+def _parser_simulate(sub) -> None:
     sim = sub.add_parser("simulate", help="write scenario logs with ground truth")
     sim.add_argument("scenarios", nargs="*", help="scenario names (default: all)")
     sim.add_argument("--out", type=Path, required=True, help="folder; one <scenario>.jsonl each")
@@ -349,6 +355,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
     sim.add_argument("--seed", type=int, default=0, help="random seed")
     sim.set_defaults(func=_simulate)
+
+
+def _parser_table1(sub) -> None:
     t1 = sub.add_parser("table1", help="the paper's Table I protocol: per-frame vs tracker")
     _add_rig(t1)
     t1.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
@@ -356,6 +365,9 @@ def build_parser() -> argparse.ArgumentParser:
     t1.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     t1.add_argument("--seed", type=int, default=0, help="random seed")
     t1.set_defaults(func=_table1)
+
+
+def _parser_track(sub) -> None:
     tr = sub.add_parser("track", help="detect keypoints in stereo images, track, write a log (and overlays)")
     tr.add_argument("--left", type=Path, help="left image folder or video")
     tr.add_argument("--right", type=Path, help="right image folder or video")
@@ -371,9 +383,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     tr.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the tracker assumes, pixels")
     tr.set_defaults(func=_track)
-    bench = sub.add_parser("bench", help="benchmarks that print figures")
-    bench_sub = bench.add_subparsers(dest="target", required=True)
-    bt = bench_sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
+
+
+def _parser_bench_tracker(sub) -> None:
+    bt = sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
     _add_rig(bt)
     bt.add_argument("--duration-s", type=float, default=3600.0, help="length of the generated log, seconds")
     bt.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
@@ -381,18 +394,41 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.set_defaults(func=_bench)
-    bd = bench_sub.add_parser("detector", help="keypoint model speed, and end-to-end frame latency")
+
+
+def _parser_bench_detector(sub) -> None:
+    bd = sub.add_parser("detector", help="keypoint model speed, and end-to-end frame latency")
     _add_rig(bd)
     bd.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
     bd.add_argument("--frames", type=int, default=90, help="rendered stereo frames to time end to end")
     bd.add_argument("--seed", type=int, default=0, help="random seed")
     bd.set_defaults(func=_bench_detector)
-    ba = bench_sub.add_parser("accuracy", help="every method on every scenario against ground truth")
+
+
+def _parser_bench_accuracy(sub) -> None:
+    ba = sub.add_parser("accuracy", help="every method on every scenario against ground truth")
     _add_rig(ba)
     ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     ba.set_defaults(func=_bench_accuracy)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
+    ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
+    sub = ap.add_subparsers(dest="command", required=True)
+    _parser_demo(sub)
+    _parser_replay(sub)
+    _parser_import_dlc(sub)
+    _parser_simulate(sub)
+    _parser_table1(sub)
+    _parser_track(sub)
+    bench = sub.add_parser("bench", help="benchmarks that print figures")
+    bench_sub = bench.add_subparsers(dest="target", required=True)
+    _parser_bench_tracker(bench_sub)
+    _parser_bench_detector(bench_sub)
+    _parser_bench_accuracy(bench_sub)
     return ap
 
 
