@@ -17,19 +17,27 @@ DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_s
 
 
 class _Progress:
-    """A one-line progress bar on stderr for long runs (the library only calls back)."""
+    """One line of progress on stderr for long runs (the library only calls back): a bar when
+    the total is known, a count otherwise; silent for runs under ``min_total`` frames. ``end()``
+    finishes the line."""
 
-    def __init__(self, min_total: int = 1000):
+    def __init__(self, min_total: int = 0):
         self.min_total = min_total
+        self._shown = False
 
-    def __call__(self, label: str, done: int, total: int) -> None:
-        if total < self.min_total:
+    def __call__(self, label: str, done: int, total: int | None = None) -> None:
+        if total is not None and total < self.min_total:
             return
-        filled = int(30 * done / total)
-        print(f"\r  {label:10} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total} frames", end="",
-              file=sys.stderr, flush=True)  # fmt: skip
-        if done + 500 >= total:
+        if self._shown and done == 0:
+            print(file=sys.stderr)  # a new label starts its own line
+        count = f"{done}" if total is None else f"[{'#' * int(30 * done / total):.<30}] {done}/{total}"
+        print(f"\r  {label:10} {count} frames", end="", file=sys.stderr, flush=True)
+        self._shown = True
+
+    def end(self) -> None:
+        if self._shown:
             print(file=sys.stderr)
+        self._shown = False
 
 
 def _load_rig(path):
@@ -65,7 +73,9 @@ def _replay_one(log, rig, args, out_dir) -> None:
     from f2f_track.replay import read_reference, replay, write_outputs
 
     reference = read_reference(args.reference) if getattr(args, "reference", None) else None
-    report = replay(log, rig, args.methods, args.standoff_m, args.sigma_px, reference, progress=_Progress())
+    bar = _Progress(min_total=1000)
+    report = replay(log, rig, args.methods, args.standoff_m, args.sigma_px, reference, progress=bar)
+    bar.end()
     _print_replay(report)
     if out_dir is not None:
         written = write_outputs(report, log, rig, out_dir, plots=not getattr(args, "no_plots", False))
@@ -164,13 +174,11 @@ def _track(args) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     log_path = args.out / "log.jsonl"
 
-    def progress(done: int) -> None:
-        print(f"\r  {done} frames", end="", file=sys.stderr, flush=True)
-
+    bar = _Progress()
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
     counts = track_images(frames, rig, detector, log_path, tracker, args.out / "overlays" if args.overlays else None,
-                          progress, args.overlay_video, args.rate_hz)  # fmt: skip
-    print(file=sys.stderr)
+                          lambda done: bar("tracked", done), args.overlay_video, args.rate_hz)  # fmt: skip
+    bar.end()
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
           f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
@@ -197,15 +205,16 @@ def _demo_images(args) -> None:
     out = args.out / f"images_{args.scenario}"
     (out / "overlays").mkdir(parents=True, exist_ok=True)
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
+    bar = _Progress()
 
     def overlay(j, frame, left, right):
         est = tracker.update(frame.t_s, left, right)
         cv2.imwrite(str(out / "overlays" / f"{j:06d}.png"), draw_overlay(frame.left, left, est, tracker.config.pcutoff))
         if j % 30 == 0:
-            print(f"\r  rendered and detected {j}/{scenario.t_s.size} frames", end="", file=sys.stderr, flush=True)
+            bar("rendered", j, scenario.t_s.size)
 
     log, seconds, errors = detect_dive(detector, scenario, seed=args.seed, frame_callback=overlay)
-    print(file=sys.stderr)
+    bar.end()
     write_log(out / "log.jsonl", log)
     print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered {args.scenario} dive "
           f"({args.duration_s:.0f} s), detected by {args.model.name} at {np.median(seconds) * 1e3:.0f} ms per stereo "
@@ -232,18 +241,13 @@ def _demo(args) -> None:
 
 def _bench(args) -> None:
     from f2f_track.bench import bench_tracker
-    from f2f_track.demo import DEFAULT_RIG
-    from f2f_track.rig import StereoRig
 
-    rig = StereoRig.load(args.rig or DEFAULT_RIG)
+    rig = _load_rig(args.rig)
     total = int(args.duration_s * args.rate_hz)
-
-    def progress(done: int) -> None:
-        print(f"\r  {done}/{total} frames", end="", file=sys.stderr, flush=True)
-
+    bar = _Progress()
     r = bench_tracker(rig, args.duration_s, args.rate_hz, args.sigma_px, args.batch_s, not args.no_covariance,
-                      progress=progress)  # fmt: skip
-    print(file=sys.stderr)
+                      progress=lambda done: bar("tracker", done, total))  # fmt: skip
+    bar.end()
     print(f"tracker bench: {r.frames} frames ({r.duration_s:.0f} s at {args.rate_hz} Hz), sigma {args.sigma_px} px, "
           f"covariance {'on' if r.covariance else 'off'}, rig {rig.size[0]}x{rig.size[1]}")  # fmt: skip
     print(f"  update()      median {r.median_ms:7.3f} ms   p99 {r.p99_ms:7.3f} ms")
@@ -256,10 +260,8 @@ def _bench(args) -> None:
 
 def _bench_accuracy(args) -> None:
     from f2f_track.bench import bench_accuracy
-    from f2f_track.demo import DEFAULT_RIG
-    from f2f_track.rig import StereoRig
 
-    rig = StereoRig.load(args.rig or DEFAULT_RIG)
+    rig = _load_rig(args.rig)
     print(f"accuracy bench: rig {rig.size[0]}x{rig.size[1]} px, standoff {args.standoff_m} m, seed {args.seed}; "
           "4% outliers, 2% swaps, 3% dropouts, self-occlusion; frames after the first second")  # fmt: skip
     print("summed setpoint error (px): median, std; rot/pos: median body-frame errors (deg, m)")
