@@ -141,16 +141,21 @@ def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth
         if estimates is not None:
             estimates[j] = est
         status[j] = est.status
-        if truth is not None:
-            err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
-        if truth_body2cam is not None:
-            rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
-            pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
+        _score(est, j, truth, truth_body2cam, err, rot, pos)
     rejected = _rejected(model)
     t_s = np.asarray(t_s, dtype=np.float64)
     offline = _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) if batch else None
     return FrameMetrics(method, t_s, err, rot, pos, status, lat, None if offline is None else offline.setpoint_err_px,
                         rejected, None if estimates is None else tuple(estimates), offline)  # fmt: skip
+
+
+def _score(est, j: int, truth, truth_body2cam, err, rot, pos) -> None:
+    """Frame j's summed setpoint error and body-frame errors into the arrays, where truth exists."""
+    if truth is not None:
+        err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
+    if truth_body2cam is not None:
+        rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
+        pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
 
 
 def _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) -> FrameMetrics:
@@ -165,11 +170,7 @@ def _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) ->
     for est in smoothed:
         j = index[est.t_s]
         estimates[j] = est
-        if truth is not None:
-            err[j] = summed_setpoint_error_px(est.setpoint_px, truth[j])
-        if truth_body2cam is not None:
-            rot[j] = rotation_error_deg(est.body2cam[:3, :3], truth_body2cam[j][:3, :3])
-            pos[j] = float(np.linalg.norm(est.body2cam[:3, 3] - truth_body2cam[j][:3, 3]))
+        _score(est, j, truth, truth_body2cam, err, rot, pos)
     return FrameMetrics(f"{method} (batch)", t_s, err, rot, pos, status.copy(), np.full(len(smoothed), per_frame_s),
                         estimates=tuple(estimates) if keep_estimates else None)  # fmt: skip
 

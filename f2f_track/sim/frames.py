@@ -12,6 +12,7 @@ import numpy as np
 
 from f2f_track.body import transform_points
 from f2f_track.rig import StereoRig
+from f2f_track.sim.poses import axis_rotation
 
 __all__ = ["project_stereo", "add_pixel_noise", "SwaySequence", "sway_sequence"]
 
@@ -51,11 +52,6 @@ class SwaySequence:
     P_cam: np.ndarray
 
 
-def _rot_y(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
 def sway_sequence(shape_body, base_body2cam, duration_s: float, rate_hz: float,
                   sway_m: float = 0.15, yaw_rad: float = 0.35, period_s: float = 8.0) -> SwaySequence:  # fmt: skip
     """A diver at ``base_body2cam`` swaying sideways and yawing about the vertical camera axis."""
@@ -63,7 +59,7 @@ def sway_sequence(shape_body, base_body2cam, duration_s: float, rate_hz: float,
     phase = 2 * np.pi * t / period_s
     poses = np.repeat(np.asarray(base_body2cam, dtype=np.float64)[None], len(t), axis=0)
     for i, p in enumerate(phase):
-        poses[i, :3, :3] = _rot_y(yaw_rad * np.sin(p)) @ poses[i, :3, :3]
+        poses[i, :3, :3] = axis_rotation(1, yaw_rad * np.sin(p)) @ poses[i, :3, :3]
         poses[i, 0, 3] += sway_m * np.sin(0.5 * p)
         poses[i, 1, 3] += 0.3 * sway_m * np.sin(0.7 * p)
     P = np.stack([transform_points(T, shape_body) for T in poses])

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CANONICAL_POSES", "canonical_body2cam"]
+__all__ = ["CANONICAL_POSES", "canonical_body2cam", "axis_rotation"]
 
 
 def _axes(x, y, z) -> np.ndarray:
@@ -41,3 +41,13 @@ def canonical_body2cam(name: str, distance_m: float) -> np.ndarray:
     T[:3, :3] = CANONICAL_POSES[name]
     T[2, 3] = distance_m
     return T
+
+
+def axis_rotation(axis: int, angle_rad: float) -> np.ndarray:
+    """3x3 rotation by ``angle_rad`` about coordinate axis 0 (x), 1 (y) or 2 (z), right-handed."""
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R = np.eye(3)
+    R[i, i] = R[j, j] = c
+    R[i, j], R[j, i] = -s, s
+    return R

@@ -27,6 +27,7 @@ from f2f_track.anthropometry import body_segments, torso_length
 from f2f_track.body import transform_points
 from f2f_track.keypoints import LEFT_HIP, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
 from f2f_track.rig import StereoRig
+from f2f_track.sim.poses import axis_rotation
 
 __all__ = ["POSES", "Water", "StereoRender", "render_stereo", "diver_parts"]
 
@@ -147,7 +148,7 @@ def diver_parts(shape_body: np.ndarray, pose: str = "relaxed", segments: dict | 
         parts += [_Capsule(shoulder, elbow, seg["upper_arm_r_m"], _WETSUIT),
                   _Capsule(elbow, wrist, seg["forearm_r_m"], _WETSUIT),
                   _Capsule(wrist, hand, 0.035, _SKIN)]  # fmt: skip
-        swing = cv2.Rodrigues(np.array([side * kick, 0.0, 0.0]))[0]
+        swing = axis_rotation(0, side * kick)
         knee = hip + swing @ (dirs["thigh"] * mirror) * seg["thigh_m"]
         ankle = knee + swing @ (dirs["shank"] * mirror) * seg["shank_m"]
         foot = swing @ (dirs["foot"] * mirror)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
 from f2f_track.anthropometry import segment_stats, shape_from_segments
@@ -23,15 +22,9 @@ from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
-from f2f_track.sim.poses import canonical_body2cam
+from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 
 __all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "Hide", "BoxOccluder", "make_scenario", "sample_shape"]
-
-
-def _rot(axis: int, angle: float) -> np.ndarray:
-    v = np.zeros(3)
-    v[axis] = angle
-    return cv2.Rodrigues(v)[0]
 
 
 @dataclass(frozen=True)
@@ -177,11 +170,11 @@ def _timestamps(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
 def _articulate(shape: np.ndarray, t: float, spec: ScenarioSpec, phase: np.ndarray) -> np.ndarray:
     """The shape at time t: head nod and turn about the neck, shoulder twist about the body y."""
     P = shape.copy()
-    head = _rot(0, spec.nod_rad * np.sin(2 * np.pi * t / 7.0 + phase[0])) @ _rot(
+    head = axis_rotation(0, spec.nod_rad * np.sin(2 * np.pi * t / 7.0 + phase[0])) @ axis_rotation(
         1, spec.nod_rad * np.sin(2 * np.pi * t / 9.0 + phase[1])
     )
     P[NOSE_BRIDGE] = P[NECK] + head @ (shape[NOSE_BRIDGE] - shape[NECK])
-    twist = _rot(1, spec.twist_rad * np.sin(2 * np.pi * t / 6.0 + phase[2]))
+    twist = axis_rotation(1, spec.twist_rad * np.sin(2 * np.pi * t / 6.0 + phase[2]))
     centre = 0.5 * (shape[LEFT_SHOULDER] + shape[RIGHT_SHOULDER])
     for k in (LEFT_SHOULDER, RIGHT_SHOULDER):
         P[k] = centre + twist @ (shape[k] - centre)
@@ -191,15 +184,17 @@ def _articulate(shape: np.ndarray, t: float, spec: ScenarioSpec, phase: np.ndarr
 def _pose(spec: ScenarioSpec, t: float, phase: np.ndarray) -> np.ndarray:
     distance = spec.distance(np.array(t)).item() if spec.distance is not None else spec.distance_m
     T = canonical_body2cam(spec.pose, distance)
-    wobble = _rot(0, 0.05 * np.sin(2 * np.pi * t / 5.0 + phase[3])) @ _rot(
+    wobble = axis_rotation(0, 0.05 * np.sin(2 * np.pi * t / 5.0 + phase[3])) @ axis_rotation(
         2, 0.05 * np.sin(2 * np.pi * t / 6.5 + phase[4])
     )
-    yaw = _rot(1, float(spec.yaw(np.array(t))))  # about the camera's vertical axis
+    yaw = axis_rotation(1, float(spec.yaw(np.array(t))))  # about the camera's vertical axis
     T[:3, :3] = yaw @ wobble @ T[:3, :3]
     w = 2 * np.pi / np.array([16.0, 11.0, 20.0])
     T[:3, 3] += spec.sway_m * np.array([1.0, 0.3, 0.5]) * np.sin(w * t + phase[5:8])
     robot = np.eye(4)  # the robot yaws: the scene turns about the camera
-    robot[:3, :3] = _rot(1, spec.robot_yaw_rad * np.sin(2 * np.pi * t / spec.robot_yaw_period_s + phase[0] + phase[3]))
+    robot[:3, :3] = axis_rotation(
+        1, spec.robot_yaw_rad * np.sin(2 * np.pi * t / spec.robot_yaw_period_s + phase[0] + phase[3])
+    )
     return robot @ T
 
 

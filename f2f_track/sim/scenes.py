@@ -10,11 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 
 from f2f_track.rig import StereoRig
-from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
+from f2f_track.sim.poses import CANONICAL_POSES, axis_rotation, canonical_body2cam
 from f2f_track.sim.render import POSES, StereoRender, Water, render_stereo
 from f2f_track.sim.scenarios import BoxOccluder, sample_shape
 
@@ -31,18 +30,16 @@ class Scene:
     box: BoxOccluder | None
 
 
-def _rot(axis: int, angle: float) -> np.ndarray:
-    v = np.zeros(3)
-    v[axis] = angle
-    return cv2.Rodrigues(v)[0]
-
-
 def random_scene(rng: np.random.Generator, rig: StereoRig, distance_m=(1.0, 4.0)) -> Scene:
     """A scene whose diver's centroid projects inside the left image (its limbs may not)."""
     orientation = list(CANONICAL_POSES)[int(rng.integers(len(CANONICAL_POSES)))]
     z = rng.uniform(*distance_m)
     T = canonical_body2cam(orientation, z)
-    turn = _rot(1, rng.uniform(-np.pi, np.pi)) @ _rot(0, rng.normal(0, 0.25)) @ _rot(2, rng.normal(0, 0.25))
+    turn = (
+        axis_rotation(1, rng.uniform(-np.pi, np.pi))
+        @ axis_rotation(0, rng.normal(0, 0.25))
+        @ axis_rotation(2, rng.normal(0, 0.25))
+    )
     T[:3, :3] = turn @ T[:3, :3]
     K = rig.left.K
     w, h = rig.size
