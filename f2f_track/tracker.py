@@ -591,57 +591,50 @@ class Tracker:
         plane = tight * np.outer(n, n) + loose * (np.eye(3) - np.outer(n, n))
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
 
+    def _motion_factor(self, a: tuple[int, float], b: tuple[int, float], adjoint: np.ndarray,
+                       before: tuple[int, float] | None = None, lin=None):  # fmt: skip
+        """The motion prior from frame ``a`` to frame ``b`` (``(i, t_s)`` each): a random walk;
+        for constant velocity, a bounded relative velocity over the first interval of a track
+        (``before`` None), else the second difference over ``before, a, b`` linearised at the
+        poses ``lin``. ``adjoint`` maps the diver's body tangent into the camera pose's."""
+        cfg = self.config
+        (ia, ta), (ib, tb) = a, b
+        dt = tb - ta
+        if cfg.motion_model == "random_walk" or before is None:
+            if cfg.motion_model == "random_walk":
+                root = np.sqrt(dt)
+                sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
+            else:
+                sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
+            model = noise.pose_random_walk(*sigmas, adjoint)
+            return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(), model)
+        i0, t0 = before
+        dts = (ta - t0, dt)
+        model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
+        return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, model)
+
     def _init_motion(self, poses: list[tuple[int, float]], X: gtsam.Pose3) -> gtsam.NonlinearFactorGraph:
         """The motion factors of the initialisation window, every frame starting at the
         candidate pose ``X`` at rest (a linearised prior must be made per candidate: they differ
         by up to 180 degrees). The first interval bounds the relative velocity; without the
         constant-velocity prior inside the window, each frame's depth would be nearly free and
         noisy disparities would inflate the body scale from the start (docs/tracker.md)."""
-        cfg = self.config
         g = gtsam.NonlinearFactorGraph()
         adjoint = X.inverse().AdjointMap()
         for n in range(1, len(poses)):
-            (ia, ta), (ib, tb) = poses[n - 1], poses[n]
-            dt = tb - ta
-            if cfg.motion_model == "random_walk":
-                root = np.sqrt(dt)
-                speeds = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
-            else:
-                speeds = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
-            if cfg.motion_model == "random_walk" or n == 1:
-                g.add(gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(),
-                                               noise.pose_random_walk(*speeds, adjoint)))  # fmt: skip
-                continue
-            i0, t0 = poses[n - 2]
-            dts = (ta - t0, dt)
-            model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
-            g.add(
-                factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), (X, X, X), dts, model)
-            )
+            before = poses[n - 2] if n >= 2 else None
+            g.add(self._motion_factor(poses[n - 1], poses[n], adjoint, before, (X, X, X)))
         return g
 
     def _add_motion(self, graph, values, i: int, t_s: float) -> None:
         """Motion prior linking frame i to the previous frame(s); the new pose goes into
         ``values`` at its prediction."""
-        cfg = self.config
-        dt = t_s - self._last_t
         adjoint = self._pose.inverse().AdjointMap()  # body tangent -> camera-pose tangent
         X_i = self._predicted_pose(t_s)
-        if cfg.motion_model == "random_walk":
-            sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * np.sqrt(dt), cfg.body_trans_sigma_m_per_sqrt_s * np.sqrt(dt)
-            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
-                                               noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
-        elif self._prev is None:  # the first pair of a track: a bounded relative velocity
-            sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
-            graph.add(gtsam.BetweenFactorPose3(keys.pose(self._last_i), keys.pose(i), gtsam.Pose3(),
-                                               noise.pose_random_walk(*sigmas, adjoint)))  # fmt: skip
-        else:
-            i0, t0 = self._prev
-            X0 = self._smoother.calculateEstimatePose3(keys.pose(i0))
-            dts = (self._last_t - t0, dt)
-            model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
-            graph.add(factors.second_difference_factor((keys.pose(i0), keys.pose(self._last_i), keys.pose(i)),
-                                                       (X0, self._pose, X_i), dts, model))  # fmt: skip
+        lin = None
+        if self._prev is not None and self.config.motion_model == "constant_velocity":
+            lin = (self._smoother.calculateEstimatePose3(keys.pose(self._prev[0])), self._pose, X_i)
+        graph.add(self._motion_factor((self._last_i, self._last_t), (i, t_s), adjoint, self._prev, lin))
         self._prev = (self._last_i, self._last_t)
         values.insert(keys.pose(i), X_i)
 
