@@ -154,7 +154,7 @@ def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standof
         for name in SCENARIOS:
             sc = make_scenario(name, rig, DetectorModel(sigma_px=sigma), seed=seed)
             runs = {m: run_method(m, sc, standoff_m, sigma, batch=(m == "tracker")) for m in METHODS}
-            b = runs["tracker"].batch_setpoint_err_px[sc.t_s >= 1.0]
+            b = runs["tracker"].batch.setpoint_err_px[sc.t_s >= 1.0]
             rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
                                     float(np.median(b[np.isfinite(b)]))))  # fmt: skip
     return rows
@@ -185,12 +185,12 @@ def bench_detector(rig: StereoRig, model_path, frames: int = 90, seed: int = 0) 
     det = KeypointDetector.load(model_path)
     W, H = det.card.input_size
     shape = (2, 3, H, W) if det.card.input_layout == "NCHW" else (2, H, W, 3)
-    x = np.zeros(shape, np.float32)
-    det.session.run(None, {det.session.get_inputs()[0].name: x})
+    feed = {det.session.get_inputs()[0].name: np.zeros(shape, np.float32)}
+    det.session.run(None, feed)
     reps = 20
     t0 = time.perf_counter()
     for _ in range(reps):
-        det.session.run(None, {det.session.get_inputs()[0].name: x})
+        det.session.run(None, feed)
     images_per_s = 2 * reps / (time.perf_counter() - t0)
     spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=frames / 15.0)
     sc = make_scenario(spec, rig, DetectorModel(), seed=seed)

@@ -39,7 +39,6 @@ class FrameMetrics:
     pos_err_m: np.ndarray
     status: np.ndarray
     latency_s: np.ndarray
-    batch_setpoint_err_px: np.ndarray | None = None
     rejected: int = 0  # frames the method refused (bad input), each logged with its reason
     estimates: tuple | None = None  # the Estimate (or None) of every frame, when asked for
     batch: FrameMetrics | None = None  # the tracker's offline (batch) solution of the same frames
@@ -145,8 +144,8 @@ def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth
     rejected = _rejected(model)
     t_s = np.asarray(t_s, dtype=np.float64)
     offline = _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) if batch else None
-    return FrameMetrics(method, t_s, err, rot, pos, status, lat, None if offline is None else offline.setpoint_err_px,
-                        rejected, None if estimates is None else tuple(estimates), offline)  # fmt: skip
+    return FrameMetrics(method, t_s, err, rot, pos, status, lat, rejected,
+                        None if estimates is None else tuple(estimates), offline)  # fmt: skip
 
 
 def _score(est, j: int, truth, truth_body2cam, err, rot, pos) -> None:
