@@ -44,8 +44,8 @@ def _points(P) -> np.ndarray:
     P = np.asarray(P, dtype=np.float64)
     if P.shape != (N_KEYPOINTS, 3):
         raise KeypointError(f"expected six 3-D keypoints of shape (6, 3), got {P.shape}")
-    bad = np.argwhere(~np.isfinite(P))
-    if bad.size:
+    if not np.isfinite(P).all():
+        bad = np.argwhere(~np.isfinite(P))
         raise KeypointError(f"keypoint {bad[0][0]} is not finite: {P[bad[0][0]].tolist()}")
     return P
 
@@ -61,7 +61,7 @@ def alignment_vector(P) -> np.ndarray:
     P = _points(P)
     ls, rs, lh, rh, n = P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP], P[NECK]
     m = 0.5 * (cross(ls - lh, n - lh) + cross(n - rh, rs - rh))
-    norm = np.linalg.norm(m)
+    norm = float(np.sqrt(m @ m))
     if norm < _DEGENERATE:
         raise KeypointError(f"degenerate torso: the cross products cancel (|mean| = {norm:.3g} m^2)")
     return m / norm
@@ -88,7 +88,7 @@ def body_frame(P) -> np.ndarray:
     origin = P.mean(axis=0)
     y = 0.5 * (P[LEFT_HIP] + P[RIGHT_HIP]) - origin
     y -= (y @ z) * z
-    norm = np.linalg.norm(y)
+    norm = float(np.sqrt(y @ y))
     if norm < _DEGENERATE:
         raise KeypointError("degenerate torso: the hip midpoint lies on the alignment vector through the centroid")
     y /= norm

@@ -64,10 +64,13 @@ class Estimate:
     def __post_init__(self):
         if self.status not in STATUSES:
             raise ValueError(f"status must be one of {STATUSES}, got {self.status!r}")
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, np.ndarray):
+        for name in _ARRAY_FIELDS:
+            value = getattr(self, name)
+            if value is not None:
                 value = np.array(value, dtype=np.float64)
                 value.setflags(write=False)
-                object.__setattr__(self, f.name, value)
+                object.__setattr__(self, name, value)
         object.__setattr__(self, "t_s", float(self.t_s))
+
+
+_ARRAY_FIELDS = tuple(f.name for f in fields(Estimate) if f.name not in ("t_s", "status", "flags"))

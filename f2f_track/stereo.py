@@ -14,7 +14,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections, detected_mask
+from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections
 from f2f_track.rig import StereoRig
 
 __all__ = ["PointStatus", "StereoPoints", "triangulate", "triangulate_checked", "MAX_EPIPOLAR_PX", "DEPTH_RANGE_M"]
@@ -76,14 +76,22 @@ class StereoPoints:
         return [f"{KEYPOINTS[i]}: {PointStatus(s).name}" for i, s in enumerate(self.status) if s != PointStatus.OK]
 
 
+# plain ints for the per-frame path (an IntEnum member lookup costs about a microsecond)
+_OK, _MISSING, _BELOW, _OUTSIDE = (int(s) for s in (PointStatus.OK, PointStatus.MISSING, PointStatus.BELOW_PCUTOFF,
+                                                    PointStatus.OUTSIDE_IMAGE))  # fmt: skip
+_NON_POSITIVE, _EPIPOLAR, _DEPTH = (int(s) for s in (PointStatus.NON_POSITIVE_DISPARITY, PointStatus.EPIPOLAR,
+                                                     PointStatus.DEPTH_RANGE))  # fmt: skip
+
+
 def _view_status(det: np.ndarray, cam, pcutoff: float) -> np.ndarray:
-    status = np.full(N_KEYPOINTS, PointStatus.OK, dtype=np.int64)
-    missing = np.isnan(det).any(axis=1)
-    status[~detected_mask(det, pcutoff)] = PointStatus.BELOW_PCUTOFF
-    status[missing] = PointStatus.MISSING
-    inside = np.zeros(N_KEYPOINTS, dtype=bool)
-    inside[~missing] = cam.in_image(det[~missing, :2])
-    status[(status == PointStatus.OK) & ~inside] = PointStatus.OUTSIDE_IMAGE
+    """Per keypoint: missing (NaN), below the cut-off, outside the image, or OK (in that order)."""
+    u, v, lik = det[:, 0], det[:, 1], det[:, 2]
+    w, h = cam.size
+    inside = (u >= -0.5) & (u < w - 0.5) & (v >= -0.5) & (v < h - 0.5)  # False where NaN
+    above = lik >= pcutoff
+    status = np.where(inside, _OK, _OUTSIDE)
+    status[~above] = _BELOW
+    status[np.isnan(u) | np.isnan(v) | np.isnan(lik)] = _MISSING
     return status
 
 
@@ -140,24 +148,25 @@ def triangulate_checked(
     """:func:`triangulate` for detections already through :func:`check_detections` (the frame
     gate's output), so the per-frame path checks each array once."""
     sL, sR = _view_status(L, rig.left, pcutoff), _view_status(Rd, rig.right, pcutoff)
+    okL, okR = sL == _OK, sR == _OK
     rect = rig.rectification
-    uvL = _rectify(rig.left, L, sL == PointStatus.OK, rect.R1, rect.P1)
-    uvR = _rectify(rig.right, Rd, sR == PointStatus.OK, rect.R2, rect.P2)
+    uvL = _rectify(rig.left, L, okL, rect.R1, rect.P1)
+    uvR = _rectify(rig.right, Rd, okR, rect.R2, rect.P2)
     status = np.maximum(sL, sR)
-    both = status == PointStatus.OK
     disparity = uvL[:, 0] - uvR[:, 0]
     epipolar = uvL[:, 1] - uvR[:, 1]
-    status[both & ~(disparity > 0)] = PointStatus.NON_POSITIVE_DISPARITY
-    status[(status == PointStatus.OK) & (np.abs(epipolar) > max_epipolar_px)] = PointStatus.EPIPOLAR
+    both = okL & okR
+    status[both & ~(disparity > 0)] = _NON_POSITIVE
+    status[(status == _OK) & (np.abs(epipolar) > max_epipolar_px)] = _EPIPOLAR
     P_cam = np.full((N_KEYPOINTS, 3), np.nan)
-    ok = status == PointStatus.OK
+    ok = status == _OK
     if ok.any():
         f, (cx, cy), B = rect.f_px, rect.P1[:2, 2], rect.baseline_m
         Z = f * B / disparity[ok]
         X_rect = np.column_stack([(uvL[ok, 0] - cx) * Z / f, (0.5 * (uvL[ok, 1] + uvR[ok, 1]) - cy) * Z / f, Z])
         P_cam[ok] = X_rect @ rect.R1  # R1^T X_rect, row-wise
-    depth = P_cam[:, 2]
-    out_of_range = ok & ~((depth >= depth_range_m[0]) & (depth <= depth_range_m[1]))
-    status[out_of_range] = PointStatus.DEPTH_RANGE
-    P_cam[out_of_range] = np.nan
-    return StereoPoints(P_cam, status, sL == PointStatus.OK, sR == PointStatus.OK, uvL, uvR, disparity, epipolar)
+        depth = P_cam[:, 2]
+        out_of_range = ok & ~((depth >= depth_range_m[0]) & (depth <= depth_range_m[1]))
+        status[out_of_range] = _DEPTH
+        P_cam[out_of_range] = np.nan
+    return StereoPoints(P_cam, status, okL, okR, uvL, uvR, disparity, epipolar)

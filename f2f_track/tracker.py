@@ -52,7 +52,6 @@ from f2f_track.keypoints import (
     NOSE_BRIDGE,
     RIGHT_HIP,
     RIGHT_SHOULDER,
-    detected_mask,
 )
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
@@ -84,7 +83,12 @@ class TrackerConfig:
     robust_kernel, robust_k : str, float
         ``"cauchy"``, ``"huber"`` or ``"none"``; kernel width in sigmas.
     lag_s : float
-        Fixed-lag smoother window, seconds.
+        Fixed-lag smoother window, seconds: every frame stays in it at least this long.
+    marginalize_every_s : float
+        Old frames leave the window in blocks covering this span (so the window holds ``lag_s``
+        to ``lag_s + marginalize_every_s``). Marginalising one frame per update would
+        re-eliminate the whole window every update: iSAM2 re-eliminates every clique on the
+        path from the oldest pose, a leaf, to the root (docs/tracker.md, Cost).
     relinearize_skip, relinearize_threshold : int, float
         iSAM2 checks for relinearisation every this many updates, of variables whose update
         exceeds this (tangent norm); frequent relinearisation matters at 10 px noise.
@@ -146,6 +150,7 @@ class TrackerConfig:
     robust_kernel: str = "cauchy"
     robust_k: float = 3.0
     lag_s: float = 2.0
+    marginalize_every_s: float = 0.5
     relinearize_skip: int = 1
     relinearize_threshold: float = 0.01
     motion_model: str = "constant_velocity"
@@ -183,6 +188,7 @@ class TrackerConfig:
         positive = (
             "sigma_px",
             "lag_s",
+            "marginalize_every_s",
             "shape_epoch_s",
             "lost_after_s",
             "gate_px",
@@ -249,6 +255,7 @@ class Tracker:
         self.config = dataclasses.replace(config or TrackerConfig(), **overrides)
         self._geo = _Geometry(rig)
         self._ratios = ratio_priors(self.config.anthropometry_group)
+        self._noise_models: dict[tuple[str, float], gtsam.noiseModel.Base] = {}
         self._torso_ratio = 1.0
         self.gate = FrameGate()
         self.stats: Counter[str] = Counter()
@@ -273,9 +280,10 @@ class Tracker:
         params.relinearizeSkip = self.config.relinearize_skip
         params.setRelinearizeThreshold(self.config.relinearize_threshold)
         params.findUnusedFactorSlots = True  # else every marginalised factor leaves a slot, and updates slow down
-        self._smoother = gtsam.IncrementalFixedLagSmoother(self.config.lag_s, params)
+        self._smoother = gtsam.IncrementalFixedLagSmoother(self.config.lag_s + self.config.marginalize_every_s, params)
         self._initialized = False
         self._pose: gtsam.Pose3 | None = None  # latest camL2model
+        self._pose_before: gtsam.Pose3 | None = None  # the one before, as estimated with it
         self._velocity = np.zeros(6)  # its twist, per second
         self._prev: tuple[int, float] | None = None  # (i, t_s) of the frame before the last
         self._landmarks: np.ndarray | None = None  # (6, 3) current epoch, model frame
@@ -351,12 +359,13 @@ class Tracker:
         """Detections outside the image are not used; count and log them (a detector never
         answers outside its image, so they point at a mismatched rig or a corrupt log)."""
         for view, det, cam in (("left", left, self.rig.left), ("right", right, self.rig.right)):
-            seen = ~np.isnan(det).any(axis=1)
-            outside = np.flatnonzero(seen)[~cam.in_image(det[seen, :2])]
-            if outside.size:
-                self.stats["outside_image"] += int(outside.size)
+            (w, h), u, v = cam.size, det[:, 0], det[:, 1]
+            inside = (u >= -0.5) & (u < w - 0.5) & (v >= -0.5) & (v < h - 0.5)
+            outside = ~(inside | np.isnan(u) | np.isnan(v))
+            if outside.any():
+                self.stats["outside_image"] += int(outside.sum())
                 log.info("t=%.3f s: %s view: %s outside the image, not used", t_s, view,
-                         ", ".join(KEYPOINTS[k] for k in outside))  # fmt: skip
+                         ", ".join(KEYPOINTS[k] for k in np.flatnonzero(outside)))  # fmt: skip
 
     def _key(self, k: int, i: int) -> int:
         """Graph key of keypoint k at frame i: the nose bridge moves with the head every frame."""
@@ -378,9 +387,14 @@ class Tracker:
         return self._frame_index - 1
 
     def _stamp(self, stamps, poses: list[tuple[int, float]], t_s: float) -> None:
+        """Smoother timestamps: a frame's variables carry the start of its block of
+        ``marginalize_every_s``, so that a block leaves the window at once (the smoother's lag
+        is ``lag_s`` plus a block); the current torso epoch carries the latest time."""
+        block = self.config.marginalize_every_s
         for i, t in poses:
-            stamps.insert((keys.pose(i), t))
-            stamps.insert((keys.head(i), t))
+            t_block = np.floor(t / block) * block
+            stamps.insert((keys.pose(i), t_block))
+            stamps.insert((keys.head(i), t_block))
         for k in range(1, N_KEYPOINTS):
             stamps.insert((keys.landmark(self._epoch, k), t_s))
         if self._stamp_scale is not None:
@@ -516,6 +530,10 @@ class Tracker:
         self._initialized = True
         self._init_t = self._last_measured_t = t_last
         self._commit(graph, values, stamps, poses[-1][0], t_last)
+        if self._prev is not None:  # the window's last interval: the first motion factor's and prediction's
+            self._pose_before = self._smoother.calculateEstimatePose3(keys.pose(self._prev[0]))
+            dt = t_last - self._prev[1]
+            self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / dt
         for i, t in poses[:-1]:
             self._record_history(t, i, "initializing", ())
         self.stats["initializations"] += 1
@@ -591,12 +609,13 @@ class Tracker:
         plane = tight * np.outer(n, n) + loose * (np.eye(3) - np.outer(n, n))
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
 
-    def _motion_factor(self, a: tuple[int, float], b: tuple[int, float], adjoint: np.ndarray,
+    def _motion_factor(self, a: tuple[int, float], b: tuple[int, float], X: gtsam.Pose3,
                        before: tuple[int, float] | None = None, lin=None):  # fmt: skip
         """The motion prior from frame ``a`` to frame ``b`` (``(i, t_s)`` each): a random walk;
         for constant velocity, a bounded relative velocity over the first interval of a track
         (``before`` None), else the second difference over ``before, a, b`` linearised at the
-        poses ``lin``. ``adjoint`` maps the diver's body tangent into the camera pose's."""
+        poses ``lin``. The diver's body-axis noise is mapped into the camera pose's tangent at
+        ``X`` (``camL2model``)."""
         cfg = self.config
         (ia, ta), (ib, tb) = a, b
         dt = tb - ta
@@ -606,12 +625,13 @@ class Tracker:
                 sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
             else:
                 sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
-            model = noise.pose_random_walk(*sigmas, adjoint)
+            model = noise.pose_random_walk(*sigmas, X.inverse().AdjointMap())
             return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(), model)
         i0, t0 = before
         dts = (ta - t0, dt)
-        model = noise.twist_change(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2, adjoint, *dts)
-        return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, model)
+        W = noise.twist_change_whitener(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2,
+                                        X.AdjointMap(), *dts)  # fmt: skip
+        return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W)
 
     def _init_motion(self, poses: list[tuple[int, float]], X: gtsam.Pose3) -> gtsam.NonlinearFactorGraph:
         """The motion factors of the initialisation window, every frame starting at the
@@ -620,21 +640,19 @@ class Tracker:
         constant-velocity prior inside the window, each frame's depth would be nearly free and
         noisy disparities would inflate the body scale from the start (docs/tracker.md)."""
         g = gtsam.NonlinearFactorGraph()
-        adjoint = X.inverse().AdjointMap()
         for n in range(1, len(poses)):
             before = poses[n - 2] if n >= 2 else None
-            g.add(self._motion_factor(poses[n - 1], poses[n], adjoint, before, (X, X, X)))
+            g.add(self._motion_factor(poses[n - 1], poses[n], X, before, (X, X, X)))
         return g
 
     def _add_motion(self, graph, values, i: int, t_s: float) -> None:
         """Motion prior linking frame i to the previous frame(s); the new pose goes into
         ``values`` at its prediction."""
-        adjoint = self._pose.inverse().AdjointMap()  # body tangent -> camera-pose tangent
         X_i = self._predicted_pose(t_s)
         lin = None
         if self._prev is not None and self.config.motion_model == "constant_velocity":
-            lin = (self._smoother.calculateEstimatePose3(keys.pose(self._prev[0])), self._pose, X_i)
-        graph.add(self._motion_factor((self._last_i, self._last_t), (i, t_s), adjoint, self._prev, lin))
+            lin = (self._pose_before, self._pose, X_i)
+        graph.add(self._motion_factor((self._last_i, self._last_t), (i, t_s), self._pose, self._prev, lin))
         self._prev = (self._last_i, self._last_t)
         values.insert(keys.pose(i), X_i)
 
@@ -645,39 +663,41 @@ class Tracker:
         cfg = self.config
         return cfg.sigma_px * self._geo.px_scale / max(likelihood, cfg.pcutoff) ** cfg.likelihood_power
 
+    def _noise_model(self, kind: str, likelihood: float) -> gtsam.noiseModel.Base:
+        """The robust ``"stereo"`` or ``"mono"`` pixel noise for a likelihood, kept per likelihood
+        rounded to 0.001 (sigma within 0.1 %): three wrapper calls fewer per factor."""
+        key = (kind, round(likelihood, 3))
+        model = self._noise_models.get(key)
+        if model is None:
+            sigma = self._sigma_rect(key[1])
+            base = noise.stereo_px(sigma) if kind == "stereo" else noise.mono_px(sigma)
+            model = self._noise_models[key] = noise.robust(base, self.config.robust_kernel, self.config.robust_k)
+        return model
+
     def _add_measurements(self, graph, i: int, pts, left: np.ndarray, right: np.ndarray) -> int:
-        cfg, geo = self.config, self._geo
-        n = 0
+        geo, x = self._geo, keys.pose(i)
+        n_stereo = n_mono = 0
+        uvL, uvR = pts.uv_rect_left.tolist(), pts.uv_rect_right.tolist()
+        likL, likR = left[:, 2].tolist(), right[:, 2].tolist()
+        valid, left_ok, right_ok = pts.valid.tolist(), pts.left_ok.tolist(), pts.right_ok.tolist()
         for k in range(N_KEYPOINTS):
             lm = self._key(k, i)
-            if pts.valid[k]:
-                uL, vL = pts.uv_rect_left[k]
-                uR, vR = pts.uv_rect_right[k]
-                sigma = self._sigma_rect(min(left[k, 2], right[k, 2]))
-                model = noise.robust(noise.stereo_px(sigma), cfg.robust_kernel, cfg.robust_k)
-                graph.add(
-                    gtsam.GenericStereoFactor3D(
-                        gtsam.StereoPoint2(uL, uR, 0.5 * (vL + vR)),
-                        model,
-                        keys.pose(i),
-                        lm,
-                        geo.K_stereo,
-                        geo.rectL_in_camL,
-                    )
-                )
-                self.stats["stereo_factors"] += 1
-                n += 1
+            if valid[k]:
+                (uL, vL), (uR, vR) = uvL[k], uvR[k]
+                z = gtsam.StereoPoint2(uL, uR, 0.5 * (vL + vR))
+                model = self._noise_model("stereo", min(likL[k], likR[k]))
+                graph.add(gtsam.GenericStereoFactor3D(z, model, x, lm, geo.K_stereo, geo.rectL_in_camL))
+                n_stereo += 1
                 continue
-            for ok, uv, det, sensor in (
-                (pts.left_ok[k], pts.uv_rect_left[k], left[k], geo.rectL_in_camL),
-                (pts.right_ok[k], pts.uv_rect_right[k], right[k], geo.rectR_in_camL),
-            ):
+            for ok, uv, lik, sensor in ((left_ok[k], uvL[k], likL[k], geo.rectL_in_camL),
+                                        (right_ok[k], uvR[k], likR[k], geo.rectR_in_camL)):  # fmt: skip
                 if ok:
-                    model = noise.robust(noise.mono_px(self._sigma_rect(det[2])), cfg.robust_kernel, cfg.robust_k)
-                    graph.add(gtsam.GenericProjectionFactorCal3_S2(uv, model, keys.pose(i), lm, geo.K_mono, sensor))
-                    self.stats["mono_factors"] += 1
-                    n += 1
-        return n
+                    model = self._noise_model("mono", lik)
+                    graph.add(gtsam.GenericProjectionFactorCal3_S2(np.array(uv), model, x, lm, geo.K_mono, sensor))
+                    n_mono += 1
+        self.stats["stereo_factors"] += n_stereo
+        self.stats["mono_factors"] += n_mono
+        return n_stereo + n_mono
 
     # ---- data association -------------------------------------------------------------------
 
@@ -694,20 +714,22 @@ class Tracker:
         out = []
         for view, det, pred in zip(_VIEWS, (left, right), self._predicted_px(t_s), strict=True):
             det = det.copy()
-            usable = detected_mask(det, cfg.pcutoff)
+            usable = det[:, 2] >= cfg.pcutoff  # False where NaN
+            usable &= ~(np.isnan(det[:, 0]) | np.isnan(det[:, 1]))
+            # D[j, k]: detection j to prediction k, pixels
+            D = np.hypot(det[:, None, 0] - pred[None, :, 0], det[:, None, 1] - pred[None, :, 1])
             for pair_name, (a, b) in _PAIRS.items():
-                if usable[a] and usable[b]:
-                    keep = np.linalg.norm(det[a, :2] - pred[a]) + np.linalg.norm(det[b, :2] - pred[b])
-                    swap = np.linalg.norm(det[a, :2] - pred[b]) + np.linalg.norm(det[b, :2] - pred[a])
-                    if swap < cfg.swap_ratio * keep:
-                        det[[a, b]] = det[[b, a]]
-                        flags.append(f"swap:{view}:{pair_name}")
-                        self.stats["swaps"] += 1
-            far = usable & (np.linalg.norm(det[:, :2] - pred, axis=1) > gate)
-            for k in np.flatnonzero(far):
-                det[k] = np.nan
-                flags.append(f"outlier:{view}:{KEYPOINTS[k]}")
-                self.stats["outliers"] += 1
+                if usable[a] and usable[b] and D[a, b] + D[b, a] < cfg.swap_ratio * (D[a, a] + D[b, b]):
+                    det[[a, b]] = det[[b, a]]
+                    D[[a, b]] = D[[b, a]]
+                    flags.append(f"swap:{view}:{pair_name}")
+                    self.stats["swaps"] += 1
+            far = usable & (np.diagonal(D) > gate)
+            if far.any():
+                for k in np.flatnonzero(far):
+                    flags.append(f"outlier:{view}:{KEYPOINTS[k]}")
+                    self.stats["outliers"] += 1
+                det[far] = np.nan
             out.append(det)
         return out[0], out[1]
 
@@ -717,8 +739,9 @@ class Tracker:
         sm = self._smoother
         self._pose = sm.calculateEstimatePose3(keys.pose(i))
         if self.config.motion_model == "constant_velocity" and self._last_i not in (None, i):
-            X_prev = sm.calculateEstimatePose3(keys.pose(self._last_i))  # the twist of the last interval
-            self._velocity = gtsam.Pose3.Logmap(X_prev.between(self._pose)) / (t_s - self._last_t)
+            # the twist of the last interval; that pose is also the next motion factor's first
+            self._pose_before = sm.calculateEstimatePose3(keys.pose(self._last_i))
+            self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / (t_s - self._last_t)
         self._landmarks = np.array([sm.calculateEstimatePoint3(self._key(k, i)) for k in range(N_KEYPOINTS)])
         if self.config.keep_history:
             self._history_values.insert_or_assign(keys.pose(i), self._pose)

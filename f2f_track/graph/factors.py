@@ -70,15 +70,16 @@ def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, d
 
 
 def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float],
-                             model: gtsam.noiseModel.Base) -> gtsam.LinearContainerFactor:  # fmt: skip
+                             whiten: np.ndarray) -> gtsam.LinearContainerFactor:  # fmt: skip
     """A constant-velocity prior on three consecutive poses without velocity variables: the
     change of mean twist, :func:`second_difference_error`, linearised at ``poses`` (their current
     estimates) and held as a GTSAM ``LinearContainerFactor``, so iSAM2 evaluates it in C++
     (a Python CustomFactor costs ~100x more, and more again for every value in the graph: the
     wrapper copies the Values into each call). Re-linearised by GTSAM to first order about that
-    point; the relative motions it sees are a frame's, small, so the first order holds."""
+    point; the relative motions it sees are a frame's, small, so the first order holds.
+    ``whiten`` (6, 6): ``W.T @ W`` is the residual's information matrix
+    (:func:`f2f_track.graph.noise.twist_change_whitener`)."""
     r, *J = second_difference_error(*poses, *dts)
-    whiten = model.R() if hasattr(model, "R") else np.eye(6)
     A = [whiten @ j for j in J]
     b = -(whiten @ r)
     lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(6))

@@ -10,6 +10,7 @@ import numpy as np
 
 __all__ = [
     "twist_change",
+    "twist_change_whitener",
     "robust",
     "stereo_px",
     "mono_px",
@@ -58,6 +59,18 @@ def twist_change(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt1:
     S = np.diag(np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)])
     cov = adjoint @ S @ adjoint.T * (dt1 + dt2) / 3.0 + np.eye(6) * 1e-12
     return gtsam.noiseModel.Gaussian.Covariance(cov)
+
+
+def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.ndarray, dt1: float, dt2: float
+                          ) -> np.ndarray:  # fmt: skip
+    """The whitening matrix W (6, 6) of :func:`twist_change`'s noise, ``W.T @ W = cov^-1``, in
+    closed form: ``S^-1/2 adjoint^-1 / sqrt((dt1 + dt2) / 3)``. ``adjoint_inv`` is the inverse of
+    that function's ``adjoint`` (``Ad(camL2model)``: camera-pose tangent -> body tangent). The
+    tracker builds one per frame; going through a Gaussian noise model costs a Cholesky
+    factorisation and an inverse more."""
+    root = np.sqrt(3.0 / (dt1 + dt2))
+    inv_sigma = np.array([1.0 / rot_accel] * 3 + [1.0 / trans_accel] * 3) * root
+    return inv_sigma[:, None] * np.asarray(adjoint_inv, dtype=np.float64)
 
 
 def point_random_walk(sigma_m: float) -> gtsam.noiseModel.Base:

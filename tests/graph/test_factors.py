@@ -85,7 +85,8 @@ def test_second_difference_factor_is_the_residual_to_first_order(rng):
     for dt in (0.07, 0.06):
         X.append(X[-1].compose(gtsam.Pose3.Expmap(V * dt + rng.normal(0, 0.002, 6))))
     model = noise.twist_change(0.5, 0.3, np.eye(6), 0.07, 0.06)
-    f = factors.second_difference_factor((pose(0), pose(1), pose(2)), tuple(X), (0.07, 0.06), model)
+    W = noise.twist_change_whitener(0.5, 0.3, np.eye(6), 0.07, 0.06)
+    f = factors.second_difference_factor((pose(0), pose(1), pose(2)), tuple(X), (0.07, 0.06), W)
     whitened = lambda poses: model.whiten(factors.second_difference_error(*poses, 0.07, 0.06)[0])  # noqa: E731
     values = gtsam.Values()
     for k, x in enumerate(X):
@@ -99,6 +100,15 @@ def test_second_difference_factor_is_the_residual_to_first_order(rng):
     exact = 0.5 * float(whitened(moved) @ whitened(moved))
     assert err_moved == pytest.approx(exact, rel=0.02)
     assert abs(err_moved - err) > 10 * abs(err_moved - exact)  # the motion is seen, to first order
+
+
+def test_twist_change_whitener_is_the_noise_models(rng):
+    """The closed-form whitener equals the Gaussian model's information, for a general adjoint."""
+    X = gtsam.Pose3.Expmap(rng.normal(size=6))
+    cov_model = noise.twist_change(0.5, 0.3, X.inverse().AdjointMap(), 0.07, 0.05)
+    W = noise.twist_change_whitener(0.5, 0.3, X.AdjointMap(), 0.07, 0.05)
+    info = cov_model.R().T @ cov_model.R()
+    np.testing.assert_allclose(W.T @ W, info, rtol=1e-6, atol=1e-6 * np.abs(info).max())
 
 
 def test_torso_scale_factor_ties_scale_to_the_torso():
