@@ -24,6 +24,7 @@ __all__ = [
     "anti_alignment_kabsch",
     "kabsch",
     "facing_body2cam",
+    "facing_pose_and_points",
     "check_standoff",
     "transform_points",
     "invert_transform",
@@ -58,7 +59,10 @@ def alignment_vector(P) -> np.ndarray:
     KeypointError
         Non-finite points, or a degenerate torso (the two cross products cancel).
     """
-    P = _points(P)
+    return _alignment(_points(P))
+
+
+def _alignment(P: np.ndarray) -> np.ndarray:
     ls, rs, lh, rh, n = P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP], P[NECK]
     m = 0.5 * (cross(ls - lh, n - lh) + cross(n - rh, rs - rh))
     norm = float(np.sqrt(m @ m))
@@ -84,8 +88,8 @@ def body_frame(P) -> np.ndarray:
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
     P = _points(P)
-    z = alignment_vector(P)
-    origin = P.mean(axis=0)
+    z = _alignment(P)
+    origin = P.sum(axis=0) / N_KEYPOINTS
     y = 0.5 * (P[LEFT_HIP] + P[RIGHT_HIP]) - origin
     y -= (y @ z) * z
     norm = float(np.sqrt(y @ y))
@@ -140,17 +144,23 @@ def facing_body2cam(P_body, standoff_m: float, anchor: str = "centroid") -> np.n
     GeometryError
         The standoff puts a keypoint of this shape at or behind the camera.
     """
+    return facing_pose_and_points(P_body, standoff_m, anchor)[0]
+
+
+def facing_pose_and_points(P_body, standoff_m: float, anchor: str = "centroid") -> tuple[np.ndarray, np.ndarray]:
+    """:func:`facing_body2cam` and the keypoints at that pose (6, 3), camera frame, metres."""
     P_body = _points(P_body)
     check_standoff(standoff_m)
     if anchor not in ("centroid", "nose_bridge"):
         raise ValueError(f"anchor must be 'centroid' or 'nose_bridge', got {anchor!r}")
     T = np.eye(4)
     T[:3, :3] = FACING_ROTATION
-    offset = FACING_ROTATION @ P_body[NOSE_BRIDGE] if anchor == "nose_bridge" else np.zeros(3)
+    offset = FACING_ROTATION @ P_body[NOSE_BRIDGE] if anchor == "nose_bridge" else 0.0
     T[:3, 3] = np.array([0.0, 0.0, standoff_m]) - offset
-    if (transform_points(T, P_body)[:, 2] <= 0.0).any():
+    P_cam = P_body * np.array([-1.0, 1.0, -1.0]) + T[:3, 3]  # FACING_ROTATION is diagonal
+    if (P_cam[:, 2] <= 0.0).any():
         raise GeometryError(f"standoff_m = {standoff_m} m puts keypoints of this shape at or behind the camera")
-    return T
+    return T, P_cam
 
 
 def check_standoff(standoff_m: float) -> float:

@@ -23,7 +23,9 @@ DISTORTION_MODELS = ("radtan", "equidistant")
 N_RADTAN = 14  # radtan coefficients are stored padded to OpenCV's full length
 _RADTAN_LENGTHS = (4, 5, 8, 12, 14)
 _ZERO3 = np.zeros(3)
-_UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-15)
+# 30 fixed-point iterations leave < 1e-9 px on the shipped rigs (k1 down to -0.28), a third of
+# the time of iterating to machine precision; OpenCV's default (5) leaves ~0.1 px there
+_UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-14)
 
 
 def _readonly(a) -> np.ndarray:
@@ -112,7 +114,7 @@ class Camera:
     def undistort(self, uv_px, R=None, P=None) -> np.ndarray:
         """Raw pixels (N, 2) to normalised coordinates (or, given ``R``, ``P``, rectified pixels).
 
-        Iterates to machine precision (OpenCV's default stops after 5 iterations, which leaves
+        Iterates to < 1e-9 px (OpenCV's default stops after 5 iterations, which leaves
         errors of 1e-4 under strong distortion).
         """
         uv = np.ascontiguousarray(uv_px, dtype=np.float64).reshape(-1, 1, 2)

@@ -84,14 +84,14 @@ def check_detections(detections, name: str = "detections") -> np.ndarray:
         raise KeypointError(f"{name}: expected numbers of shape (6, 3), got {exc}") from None
     if arr.shape != (N_KEYPOINTS, 3):
         raise KeypointError(f"{name}: expected shape (6, 3) (u_px, v_px, likelihood), got {arr.shape}")
-    bad = np.argwhere(np.isinf(arr))
-    if bad.size:
-        i, j = bad[0]
+    inf = np.isinf(arr)
+    if inf.any():
+        i, j = np.argwhere(inf)[0]
         raise KeypointError(f"{name}[{i}, {j}] ({KEYPOINTS[i]}) is {arr[i, j]}: values must be finite or NaN")
     lik = arr[:, 2]
-    out = np.flatnonzero(~np.isnan(lik) & ((lik < 0.0) | (lik > 1.0)))
-    if out.size:
-        i = out[0]
+    out = (lik < 0.0) | (lik > 1.0)  # False where NaN
+    if out.any():
+        i = np.flatnonzero(out)[0]
         raise KeypointError(f"{name}[{i}, 2] ({KEYPOINTS[i]}): likelihood {lik[i]} is outside [0, 1]")
     return arr
 

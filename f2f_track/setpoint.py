@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.body import facing_body2cam, transform_points
+from f2f_track.body import facing_pose_and_points
 from f2f_track.camera import Camera
 
 __all__ = ["Setpoint", "setpoint"]
@@ -54,6 +54,5 @@ def setpoint(shape_body, camera: Camera, standoff_m: float, anchor: str = "centr
     ValueError
         See :func:`f2f_track.body.facing_body2cam`.
     """
-    T = facing_body2cam(shape_body, standoff_m, anchor)
-    P = transform_points(T, shape_body)
+    T, P = facing_pose_and_points(shape_body, standoff_m, anchor)
     return Setpoint(T, P, P[:, :2] / P[:, 2:], camera.project(P), P[:, 2].copy())

@@ -155,18 +155,15 @@ def triangulate_checked(
     status = np.maximum(sL, sR)
     disparity = uvL[:, 0] - uvR[:, 0]
     epipolar = uvL[:, 1] - uvR[:, 1]
-    both = okL & okR
-    status[both & ~(disparity > 0)] = _NON_POSITIVE
+    status[okL & okR & ~(disparity > 0)] = _NON_POSITIVE
     status[(status == _OK) & (np.abs(epipolar) > max_epipolar_px)] = _EPIPOLAR
-    P_cam = np.full((N_KEYPOINTS, 3), np.nan)
     ok = status == _OK
-    if ok.any():
-        f, (cx, cy), B = rect.f_px, rect.P1[:2, 2], rect.baseline_m
-        Z = f * B / disparity[ok]
-        X_rect = np.column_stack([(uvL[ok, 0] - cx) * Z / f, (0.5 * (uvL[ok, 1] + uvR[ok, 1]) - cy) * Z / f, Z])
-        P_cam[ok] = X_rect @ rect.R1  # R1^T X_rect, row-wise
-        depth = P_cam[:, 2]
-        out_of_range = ok & ~((depth >= depth_range_m[0]) & (depth <= depth_range_m[1]))
-        status[out_of_range] = _DEPTH
-        P_cam[out_of_range] = np.nan
+    f, (cx, cy), B = rect.f_px, rect.P1[:2, 2], rect.baseline_m
+    Z = f * B / np.where(ok, disparity, np.nan)  # NaN where not OK
+    X_rect = np.stack([(uvL[:, 0] - cx) * Z / f, (0.5 * (uvL[:, 1] + uvR[:, 1]) - cy) * Z / f, Z], axis=1)
+    P_cam = X_rect @ rect.R1  # R1^T X_rect, row-wise
+    depth = P_cam[:, 2]
+    in_range = (depth >= depth_range_m[0]) & (depth <= depth_range_m[1])  # False where NaN
+    status[ok & ~in_range] = _DEPTH
+    P_cam[~(ok & in_range)] = np.nan
     return StereoPoints(P_cam, status, okL, okR, uvL, uvR, disparity, epipolar)

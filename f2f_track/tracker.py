@@ -42,6 +42,7 @@ from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import Frame, FrameGate
 from f2f_track.graph import factors, keys, noise
+from f2f_track.graph.smoother import BlockFixedLagSmoother
 from f2f_track.ibvs import IBVSCommand, ibvs_command
 from f2f_track.keypoints import (
     KEYPOINTS,
@@ -84,14 +85,14 @@ class TrackerConfig:
         ``"cauchy"``, ``"huber"`` or ``"none"``; kernel width in sigmas.
     lag_s : float
         Fixed-lag smoother window, seconds: every frame stays in it at least this long.
-    marginalize_every_s : float
-        Old frames leave the window in blocks covering this span (so the window holds ``lag_s``
-        to ``lag_s + marginalize_every_s``). Marginalising one frame per update would
-        re-eliminate the whole window every update: iSAM2 re-eliminates every clique on the
-        path from the oldest pose, a leaf, to the root (docs/tracker.md, Cost).
-    relinearize_skip, relinearize_threshold : int, float
-        iSAM2 checks for relinearisation every this many updates, of variables whose update
-        exceeds this (tangent norm); frequent relinearisation matters at 10 px noise.
+    block_s : float
+        The smoother's step: on the first update of every block of this many seconds, frames
+        older than ``lag_s`` leave the window and the window is relinearised; the updates in
+        between only add their frame (:class:`~f2f_track.graph.smoother.BlockFixedLagSmoother`;
+        marginalising every update re-eliminates the whole window every update).
+    relinearize_threshold : float
+        Variables whose linear update exceeds this (tangent norm) are relinearised at the next
+        block; relinearising matters at 10 px noise.
     motion_model : str
         ``"constant_velocity"`` (white-noise acceleration on three consecutive poses) or
         ``"random_walk"`` (consecutive poses; with a nearly free depth per frame it lets noisy
@@ -149,9 +150,8 @@ class TrackerConfig:
     likelihood_power: float = 0.5
     robust_kernel: str = "cauchy"
     robust_k: float = 3.0
-    lag_s: float = 2.0
-    marginalize_every_s: float = 0.5
-    relinearize_skip: int = 1
+    lag_s: float = 1.5
+    block_s: float = 0.5
     relinearize_threshold: float = 0.01
     motion_model: str = "constant_velocity"
     body_rot_accel_rad_per_s2: float = 0.5
@@ -188,7 +188,7 @@ class TrackerConfig:
         positive = (
             "sigma_px",
             "lag_s",
-            "marginalize_every_s",
+            "block_s",
             "shape_epoch_s",
             "lost_after_s",
             "gate_px",
@@ -276,11 +276,8 @@ class Tracker:
         self.gate.reset()
 
     def _drop_track(self) -> None:
-        params = gtsam.ISAM2Params()
-        params.relinearizeSkip = self.config.relinearize_skip
-        params.setRelinearizeThreshold(self.config.relinearize_threshold)
-        params.findUnusedFactorSlots = True  # else every marginalised factor leaves a slot, and updates slow down
-        self._smoother = gtsam.IncrementalFixedLagSmoother(self.config.lag_s + self.config.marginalize_every_s, params)
+        cfg = self.config
+        self._smoother = BlockFixedLagSmoother(cfg.lag_s, cfg.block_s, cfg.relinearize_threshold)
         self._initialized = False
         self._pose: gtsam.Pose3 | None = None  # latest camL2model
         self._pose_before: gtsam.Pose3 | None = None  # the one before, as estimated with it
@@ -296,6 +293,7 @@ class Tracker:
         self._init_buffer: list[tuple[Frame, object]] = []
         self._stamp_scale: tuple[int, float] | None = None
         self._last_estimate: Estimate | None = None
+        self._prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
 
     # ---- frame in ---------------------------------------------------------------------------
 
@@ -341,7 +339,7 @@ class Tracker:
         pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
         if not self._initialized:
             return self._buffer_for_init(frame, pts)
-        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
+        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
         i = self._next_index()
         self._add_motion(graph, values, i, frame.t_s)
         self._add_head(graph, values, i, frame.t_s)
@@ -386,23 +384,19 @@ class Tracker:
         self._frame_index += 1
         return self._frame_index - 1
 
-    def _stamp(self, stamps, poses: list[tuple[int, float]], t_s: float) -> None:
-        """Smoother timestamps: a frame's variables carry the start of its block of
-        ``marginalize_every_s``, so that a block leaves the window at once (the smoother's lag
-        is ``lag_s`` plus a block); the current torso epoch carries the latest time."""
-        block = self.config.marginalize_every_s
+    def _stamp(self, stamps: dict[int, float], poses: list[tuple[int, float]], t_s: float) -> None:
+        """Smoother time stamps: a frame's variables carry its time; the current torso epoch is
+        renewed every frame."""
         for i, t in poses:
-            t_block = np.floor(t / block) * block
-            stamps.insert((keys.pose(i), t_block))
-            stamps.insert((keys.head(i), t_block))
+            stamps[keys.pose(i)] = stamps[keys.head(i)] = t
         for k in range(1, N_KEYPOINTS):
-            stamps.insert((keys.landmark(self._epoch, k), t_s))
+            stamps[keys.landmark(self._epoch, k)] = t_s
         if self._stamp_scale is not None:
-            stamps.insert(self._stamp_scale)
+            stamps.update([self._stamp_scale])
             self._stamp_scale = None
 
     def _commit(self, graph, values, stamps, i: int, t_s: float) -> None:
-        self._smoother.update(graph, values, stamps)
+        self._smoother.update(graph, values, stamps, t_s)
         if self.config.keep_history:
             self._history_graph.push_back(graph)
             self._history_values.insert(values)
@@ -500,7 +494,7 @@ class Tracker:
         self._pose = candidates[0]
         self._landmarks, self._scale = template.copy(), torso_length(template)
         self._velocity = np.zeros(6)
-        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), gtsam.FixedLagSmootherKeyTimestampMap()
+        graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
         prior_sigma_m = cfg.learned_shape_sigma_m if self.learned_shape is not None else cfg.shape_prior_sigma_m
         poses = []
         for frame, pts in buffer:
@@ -531,7 +525,7 @@ class Tracker:
         self._init_t = self._last_measured_t = t_last
         self._commit(graph, values, stamps, poses[-1][0], t_last)
         if self._prev is not None:  # the window's last interval: the first motion factor's and prediction's
-            self._pose_before = self._smoother.calculateEstimatePose3(keys.pose(self._prev[0]))
+            self._pose_before = self._smoother.pose3(keys.pose(self._prev[0]))
             dt = t_last - self._prev[1]
             self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / dt
         for i, t in poses[:-1]:
@@ -657,7 +651,12 @@ class Tracker:
         values.insert(keys.pose(i), X_i)
 
     def _predicted_pose(self, t_s: float) -> gtsam.Pose3:
-        return self._pose.compose(gtsam.Pose3.Expmap(self._velocity * (t_s - self._last_t)))
+        """``camL2model`` at ``t_s`` under constant velocity from the latest estimate (kept for
+        the frame: association and the new pose's initial value use the same)."""
+        if self._prediction is None or self._prediction[0] != (t_s, self._last_i):
+            X = self._pose.compose(gtsam.Pose3.Expmap(self._velocity * (t_s - self._last_t)))
+            self._prediction = ((t_s, self._last_i), X)
+        return self._prediction[1]
 
     def _sigma_rect(self, likelihood: float) -> float:
         cfg = self.config
@@ -737,12 +736,12 @@ class Tracker:
 
     def _read_back(self, i: int, t_s: float) -> None:
         sm = self._smoother
-        self._pose = sm.calculateEstimatePose3(keys.pose(i))
+        self._pose = sm.pose3(keys.pose(i))
         if self.config.motion_model == "constant_velocity" and self._last_i not in (None, i):
             # the twist of the last interval; that pose is also the next motion factor's first
-            self._pose_before = sm.calculateEstimatePose3(keys.pose(self._last_i))
+            self._pose_before = sm.pose3(keys.pose(self._last_i))
             self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / (t_s - self._last_t)
-        self._landmarks = np.array([sm.calculateEstimatePoint3(self._key(k, i)) for k in range(N_KEYPOINTS)])
+        self._landmarks = np.array([sm.point3(self._key(k, i)) for k in range(N_KEYPOINTS)])
         if self.config.keep_history:
             self._history_values.insert_or_assign(keys.pose(i), self._pose)
             for k in range(N_KEYPOINTS):
@@ -752,12 +751,6 @@ class Tracker:
         if self.config.keep_history:
             self._history_frames.append((t_s, i, self._epoch, status, flags))
 
-    def _outputs(self, camL2model: np.ndarray, landmarks: np.ndarray):
-        body2model = body_frame(landmarks)
-        body2cam = invert_transform(camL2model) @ body2model
-        shape_body = transform_points(invert_transform(body2model), landmarks)
-        return body2cam, shape_body
-
     def _estimate(
         self, t_s: float, status: str, i: int, flags: tuple[str, ...], camL2model=None, landmarks=None
     ) -> Estimate:
@@ -766,14 +759,18 @@ class Tracker:
         causal = camL2model is None
         camL2model = self._pose.matrix() if causal else camL2model
         landmarks = self._landmarks if causal else landmarks
-        body2cam, shape_body = self._outputs(camL2model, landmarks)
+        body2model = body_frame(landmarks)
+        R, origin = body2model[:3, :3], body2model[:3, 3]
+        shape_body = (landmarks - origin) @ R  # R^T (L - origin), row-wise
+        model2cam = invert_transform(camL2model)
+        body2cam = model2cam @ body2model
+        P_cam = landmarks @ model2cam[:3, :3].T + model2cam[:3, 3]
         covariance = None
         if causal and cfg.covariance:
-            C = self._smoother.marginalCovariance(keys.pose(i))
+            C = self._smoother.marginal_covariance(keys.pose(i))
             Ad = gtsam.Pose3(invert_transform(body2cam)).AdjointMap()
             covariance = Ad @ C @ Ad.T
         sp = setpoint(shape_body, self.rig.left, cfg.standoff_m, cfg.anchor)
-        P_cam = transform_points(body2cam, shape_body)
         return Estimate(
             t_s=t_s,
             status=status,

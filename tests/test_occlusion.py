@@ -72,7 +72,11 @@ def test_the_turn_is_followed_all_the_way_round(paper_rig, seed):
 @pytest.mark.parametrize("seed", SEEDS)
 def test_every_keypoint_gone_for_5s_then_reacquired_with_the_shape_kept(paper_rig, seed):
     gone = Hide(KEYPOINTS, 4.0, 9.0, absent=True)  # the detector reports nothing at all
-    sc = make_scenario(ScenarioSpec(duration_s=13.0, occluders=(gone,)), paper_rig, DETECTOR, seed=seed)
+    # a diver 10 % larger than average, so that keeping the learned shape and restarting from
+    # the mean shape differ by centimetres (re-initialising after a 5 s gap moves the shape by
+    # ~1 cm: the head nods in the meantime, and the nose takes the body frame with it)
+    big = 1.1 * mean_shape()
+    sc = make_scenario(ScenarioSpec(duration_s=13.0, occluders=(gone,)), paper_rig, DETECTOR, seed=seed, shape=big)
     m = run_method("tracker", sc, 2.0, 2.0, keep_estimates=True)
     t, status = sc.t_s, m.status
     assert set(status[(t >= 4.0) & (t < 5.8)]) == {"coasting"}  # lost_after_s = 2 after the last measurement
