@@ -23,7 +23,8 @@ from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
-__all__ = ["TrackerBench", "DetectorBench", "bench_tracker", "bench_detector", "floor_latencies_s", "rss_mb"]
+__all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "bench_tracker", "bench_detector", "bench_causal_bound",
+           "floor_latencies_s", "rss_mb"]  # fmt: skip
 
 
 def rss_mb() -> float:
@@ -157,6 +158,48 @@ def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standof
             b = runs["tracker"].batch.setpoint_err_px[sc.t_s >= 1.0]
             rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
                                     float(np.median(b[np.isfinite(b)]))))  # fmt: skip
+    return rows
+
+
+@dataclass(frozen=True)
+class CausalBoundRow:
+    """One scenario at one noise level, at frames sampled once a second after the first: the
+    causal tracker's median summed setpoint error, the bound (each sampled frame re-solved in
+    batch from the frames up to it, :meth:`Tracker.smooth` ``until_t_s``), the whole log's batch."""
+
+    scenario: str
+    sigma_px: float
+    frames: int
+    causal_median_px: float
+    bound_median_px: float
+    batch_median_px: float
+
+
+def bench_causal_bound(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standoff_m: float = 2.0,
+                       every_s: float = 1.0) -> list[CausalBoundRow]:  # fmt: skip
+    """How far the causal tracker is from the best estimate its model allows without later
+    frames, and how far that is from the whole log's batch solution (which sees the future)."""
+    from f2f_track.evaluation import make_method
+    from f2f_track.metrics import summed_setpoint_error_px
+
+    rows = []
+    for sigma in sigmas_px:
+        for name in SCENARIOS:
+            sc = make_scenario(name, rig, DetectorModel(sigma_px=sigma), seed=seed)
+            tracker = make_method("tracker", rig, standoff_m, sigma, keep_history=True)
+            causal = [tracker.update(t, sc.left[j], sc.right[j]) for j, t in enumerate(sc.t_s)]
+            batch = {e.t_s: e for e in tracker.smooth()}
+            truth = sc.true_setpoint_px(standoff_m)
+            samples = np.unique(np.searchsorted(sc.t_s, np.arange(1.0, sc.t_s[-1], every_s)))
+            err = []
+            for j in samples:
+                t = float(sc.t_s[j])
+                if causal[j] is None or t not in batch:
+                    continue
+                bound = tracker.smooth(until_t_s=t)[-1]
+                err.append([summed_setpoint_error_px(e.setpoint_px, truth[j]) for e in (causal[j], bound, batch[t])])
+            med = np.median(np.array(err), axis=0)
+            rows.append(CausalBoundRow(name, sigma, len(err), *(float(m) for m in med)))
     return rows
 
 

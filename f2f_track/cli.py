@@ -276,6 +276,18 @@ def _bench_accuracy(args) -> None:
         print(f"{'':5} {'':16} {'ratios':10} per-frame/tracker median {pf.err_median_px / t.err_median_px:.1f}x, "
               f"std {pf.err_std_px / t.err_std_px:.1f}x; tracker causal/batch median "
               f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
+    if args.causal_bound:
+        from f2f_track.bench import bench_causal_bound
+
+        print("\ncausal bound: at frames sampled once a second after the first, the causal tracker, each frame")
+        print("re-solved in batch from the frames up to it (the best the model allows without later frames),")
+        print("and the whole log's batch solution; median summed setpoint error, px")
+        print(f"{'sigma':>5} {'scenario':16} {'frames':>6} {'causal':>8} {'bound':>8} {'batch':>8} "
+              f"{'causal/bound':>12} {'bound/batch':>11} {'causal/batch':>12}")  # fmt: skip
+        for b in bench_causal_bound(rig, args.sigma_px, args.seed, args.standoff_m):
+            c, lo, full = b.causal_median_px, b.bound_median_px, b.batch_median_px
+            print(f"{b.sigma_px:5.0f} {b.scenario:16} {b.frames:6d} {c:8.1f} {lo:8.1f} {full:8.1f} "
+                  f"{c / lo:12.2f} {lo / full:11.2f} {c / full:12.2f}")  # fmt: skip
 
 
 def _bench_detector(args) -> None:
@@ -413,6 +425,8 @@ def _parser_bench_accuracy(sub) -> None:
     ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    ba.add_argument("--causal-bound", action="store_true",
+                    help="also re-solve sampled frames from the frames up to them: how close a causal estimate can get")
     ba.set_defaults(func=_bench_accuracy)
 
 

@@ -264,7 +264,8 @@ class Tracker:
         self._epoch = -1
         self._history_graph = gtsam.NonlinearFactorGraph()
         self._history_values = gtsam.Values()
-        self._history_frames: list[tuple[float, int, int, str, tuple[str, ...]]] = []
+        # per frame: t_s, pose index, epoch, status, flags, factors in the history when it was estimated
+        self._history_frames: list[tuple[float, int | None, int, str, tuple[str, ...], int]] = []
         self.reset()
 
     # ---- state ------------------------------------------------------------------------------
@@ -749,7 +750,7 @@ class Tracker:
 
     def _record_history(self, t_s, i, status, flags) -> None:
         if self.config.keep_history:
-            self._history_frames.append((t_s, i, self._epoch, status, flags))
+            self._history_frames.append((t_s, i, self._epoch, status, flags, self._history_graph.size()))
 
     def _estimate(
         self, t_s: float, status: str, i: int, flags: tuple[str, ...], camL2model=None, landmarks=None
@@ -792,7 +793,8 @@ class Tracker:
 
     # ---- offline ----------------------------------------------------------------------------
 
-    def smooth(self, max_iterations: int = 50, relative_tol: float = 1e-3) -> list[Estimate]:
+    def smooth(self, max_iterations: int = 50, relative_tol: float = 1e-3, until_t_s: float | None = None
+               ) -> list[Estimate]:  # fmt: skip
         """Re-solve the whole log seen so far in one batch (Levenberg-Marquardt) and return one
         estimate per frame that had one causally, with the batch solution's values.
 
@@ -800,15 +802,29 @@ class Tracker:
         from the causal estimates, Levenberg-Marquardt stops when an iteration lowers the error by
         less than ``relative_tol`` (0.1 %: about 5 iterations; GTSAM's default 1e-5 takes twice
         as many for a change in the setpoints far below a pixel).
+
+        ``until_t_s``: re-solve only what had arrived by then (the frames up to that time, from
+        the factors the tracker had when it estimated the last of them): the best estimate of
+        those frames the model allows without later frames, which bounds what any causal
+        estimator could reach (``f2f-track bench accuracy --causal-bound``). Its start values
+        are the causal estimates, the current shape epoch's as last updated.
         """
         if not self.config.keep_history:
             raise ValueError("smooth() needs Tracker(..., keep_history=True)")
         params = gtsam.LevenbergMarquardtParams()
         params.setMaxIterations(max_iterations)
         params.setRelativeErrorTol(relative_tol)
-        values = gtsam.LevenbergMarquardtOptimizer(self._history_graph, self._history_values, params).optimize()
+        graph, start, frames = self._history_graph, self._history_values, self._history_frames
+        if until_t_s is not None:
+            frames = [f for f in frames if f[0] <= until_t_s]
+            n = max((f[5] for f in frames if f[1] is not None), default=0)
+            graph = gtsam.NonlinearFactorGraph()
+            for k in range(n):
+                graph.add(self._history_graph.at(k))
+            start = _values_of(graph, self._history_values)
+        values = gtsam.LevenbergMarquardtOptimizer(graph, start, params).optimize() if graph.size() else start
         out = []
-        for t_s, i, epoch, status, flags in self._history_frames:
+        for t_s, i, epoch, status, flags, _ in frames:
             if i is None:
                 continue
             lms = np.array(
@@ -819,3 +835,17 @@ class Tracker:
             )
             out.append(self._estimate(t_s, status, i, flags, values.atPose3(keys.pose(i)).matrix(), lms))
         return out
+
+
+def _values_of(graph: gtsam.NonlinearFactorGraph, values: gtsam.Values) -> gtsam.Values:
+    """The entries of ``values`` that ``graph`` involves."""
+    out = gtsam.Values()
+    for key in graph.keyVector():
+        kind = chr(gtsam.Symbol(key).chr())
+        if kind == "x":
+            out.insert(key, values.atPose3(key))
+        elif kind == "s":
+            out.insert(key, values.atVector(key))
+        else:
+            out.insert(key, values.atPoint3(key))
+    return out

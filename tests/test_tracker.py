@@ -197,6 +197,24 @@ def test_batch_smoothing_matches_the_frames(paper_rig, clean_scenario):
         Tracker(paper_rig).smooth()
 
 
+def test_smoothing_until_a_time_uses_nothing_later(paper_rig, clean_scenario):
+    """``smooth(until_t_s=t)`` is the same whether the log goes on after t or not, differs from
+    the whole log's solution, and is the whole solution when t is the last frame."""
+    sc = clean_scenario
+    t_cut = 4.0
+    whole, short = (Tracker(paper_rig, sigma_px=1.0, keep_history=True) for _ in range(2))
+    _run(whole, sc)
+    _run(short, sc, j1=int(np.searchsorted(sc.t_s, t_cut + 1.0)))  # a second more than asked for
+    tight = dict(max_iterations=200, relative_tol=1e-12)
+    a, b = whole.smooth(until_t_s=t_cut, **tight), short.smooth(until_t_s=t_cut, **tight)
+    assert [e.t_s for e in a] == [e.t_s for e in b] and max(e.t_s for e in a) <= t_cut
+    assert max(np.abs(x.setpoint_px - y.setpoint_px).max() for x, y in zip(a, b, strict=True)) < 1e-3
+    full = {e.t_s: e for e in whole.smooth(**tight)}
+    assert max(np.abs(x.setpoint_px - full[x.t_s].setpoint_px).max() for x in a) > 0.01  # later frames do count
+    end = whole.smooth(until_t_s=sc.t_s[-1], **tight)
+    assert max(np.abs(x.setpoint_px - full[x.t_s].setpoint_px).max() for x in end) < 1e-9
+
+
 def test_random_walk_motion_model_runs(paper_rig, clean_scenario):
     est = _run(Tracker(paper_rig, sigma_px=1.0, motion_model="random_walk"), clean_scenario)
     assert np.nanmedian(_errors(est, clean_scenario)[clean_scenario.t_s > 3]) < 10.0
