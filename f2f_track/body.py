@@ -11,6 +11,8 @@ the rotation part of ``body2cam`` is Ry(pi) = diag(-1, 1, -1).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from f2f_track.errors import GeometryError, KeypointError
@@ -59,16 +61,27 @@ def alignment_vector(P) -> np.ndarray:
     KeypointError
         Non-finite points, or a degenerate torso (the two cross products cancel).
     """
-    return _alignment(_points(P))
+    return np.array(_alignment(_points(P).tolist()))
 
 
-def _alignment(P: np.ndarray) -> np.ndarray:
-    ls, rs, lh, rh, n = P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP], P[NECK]
-    m = 0.5 * (cross(ls - lh, n - lh) + cross(n - rh, rs - rh))
-    norm = float(np.sqrt(m @ m))
+# The frame is a few dozen multiply-adds on six points: in Python floats that is a few
+# microseconds, in numpy calls on 3-vectors ten times more (the tracker builds one per frame).
+def _sub(a, b) -> tuple[float, float, float]:
+    return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
+def _cross(a, b) -> tuple[float, float, float]:
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def _alignment(P: list) -> tuple[float, float, float]:
+    n, ls, rs, lh, rh = P[NECK], P[LEFT_SHOULDER], P[RIGHT_SHOULDER], P[LEFT_HIP], P[RIGHT_HIP]
+    c1, c2 = _cross(_sub(ls, lh), _sub(n, lh)), _cross(_sub(n, rh), _sub(rs, rh))
+    m = (0.5 * (c1[0] + c2[0]), 0.5 * (c1[1] + c2[1]), 0.5 * (c1[2] + c2[2]))
+    norm = math.sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2])
     if norm < _DEGENERATE:
         raise KeypointError(f"degenerate torso: the cross products cancel (|mean| = {norm:.3g} m^2)")
-    return m / norm
+    return m[0] / norm, m[1] / norm, m[2] / norm
 
 
 def body_frame(P) -> np.ndarray:
@@ -87,18 +100,19 @@ def body_frame(P) -> np.ndarray:
     >>> np.round(body_frame(P)[:3, :3], 6).tolist()
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
-    P = _points(P)
-    z = _alignment(P)
-    origin = P.sum(axis=0) / N_KEYPOINTS
-    y = 0.5 * (P[LEFT_HIP] + P[RIGHT_HIP]) - origin
-    y -= (y @ z) * z
-    norm = float(np.sqrt(y @ y))
+    Pl = _points(P).tolist()
+    z = _alignment(Pl)
+    o = tuple(sum(p[k] for p in Pl) / N_KEYPOINTS for k in range(3))
+    lh, rh = Pl[LEFT_HIP], Pl[RIGHT_HIP]
+    y = tuple(0.5 * (lh[k] + rh[k]) - o[k] for k in range(3))
+    yz = y[0] * z[0] + y[1] * z[1] + y[2] * z[2]
+    y = (y[0] - yz * z[0], y[1] - yz * z[1], y[2] - yz * z[2])
+    norm = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
     if norm < _DEGENERATE:
         raise KeypointError("degenerate torso: the hip midpoint lies on the alignment vector through the centroid")
-    y /= norm
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = cross(y, z), y, z, origin
-    return T
+    y = (y[0] / norm, y[1] / norm, y[2] / norm)
+    x = _cross(y, z)
+    return np.array([[x[0], y[0], z[0], o[0]], [x[1], y[1], z[1], o[1]], [x[2], y[2], z[2], o[2]], [0.0, 0.0, 0.0, 1.0]])
 
 
 def kabsch(A, B) -> np.ndarray:

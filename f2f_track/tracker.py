@@ -769,7 +769,7 @@ class Tracker:
         covariance = None
         if causal and cfg.covariance:
             C = self._smoother.marginal_covariance(keys.pose(i))
-            Ad = gtsam.Pose3(invert_transform(body2cam)).AdjointMap()
+            Ad = pose_adjoint(invert_transform(body2cam))
             covariance = Ad @ C @ Ad.T
         sp = setpoint(shape_body, self.rig.left, cfg.standoff_m, cfg.anchor)
         return Estimate(
@@ -835,6 +835,17 @@ class Tracker:
             )
             out.append(self._estimate(t_s, status, i, flags, values.atPose3(keys.pose(i)).matrix(), lms))
         return out
+
+
+def pose_adjoint(T: np.ndarray) -> np.ndarray:
+    """GTSAM's ``Pose3(T).AdjointMap()`` (6, 6; rotation first) from a 4x4 transform, in numpy:
+    ``[[R, 0], [[t]x R, R]]``."""
+    R, t = T[:3, :3], T[:3, 3]
+    skew = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+    out = np.zeros((6, 6))
+    out[:3, :3] = out[3:, 3:] = R
+    out[3:, :3] = skew @ R
+    return out
 
 
 def _values_of(graph: gtsam.NonlinearFactorGraph, values: gtsam.Values) -> gtsam.Values:

@@ -14,7 +14,7 @@ from f2f_track.anthropometry import torso_length
 from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario, sample_shape
-from f2f_track.tracker import TrackerConfig
+from f2f_track.tracker import TrackerConfig, pose_adjoint
 
 CLEAN = DetectorModel(sigma_px=1.0, outlier_rate=0, swap_rate=0, dropout_rate=0, side_on_cos=0, away_cos=2)
 SHORT = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0)
@@ -237,3 +237,11 @@ def test_config_is_checked(kwargs, match):
         TrackerConfig(**kwargs)
     with pytest.raises(TypeError):
         TrackerConfig(lag=2.0)
+
+
+def test_pose_adjoint_is_gtsams(rng):
+    import gtsam
+
+    for _ in range(5):
+        T = gtsam.Pose3.Expmap(rng.normal(size=6)).matrix()
+        np.testing.assert_allclose(pose_adjoint(T), gtsam.Pose3(T).AdjointMap(), atol=1e-12)
