@@ -112,7 +112,8 @@ def body_frame(P) -> np.ndarray:
         raise KeypointError("degenerate torso: the hip midpoint lies on the alignment vector through the centroid")
     y = (y[0] / norm, y[1] / norm, y[2] / norm)
     x = _cross(y, z)
-    return np.array([[x[0], y[0], z[0], o[0]], [x[1], y[1], z[1], o[1]], [x[2], y[2], z[2], o[2]], [0.0, 0.0, 0.0, 1.0]])
+    return np.array([[x[0], y[0], z[0], o[0]], [x[1], y[1], z[1], o[1]], [x[2], y[2], z[2], o[2]],
+                     [0.0, 0.0, 0.0, 1.0]])  # fmt: skip
 
 
 def kabsch(A, B) -> np.ndarray:
