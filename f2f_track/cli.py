@@ -425,8 +425,11 @@ def _parser_bench_accuracy(sub) -> None:
     ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    ba.add_argument("--causal-bound", action="store_true",
-                    help="also re-solve sampled frames from the frames up to them: how close a causal estimate can get")
+    ba.add_argument(
+        "--causal-bound",
+        action="store_true",
+        help="also re-solve sampled frames from the frames up to them: how close a causal estimate can get",
+    )
     ba.set_defaults(func=_bench_accuracy)
 
 
