@@ -103,7 +103,8 @@ def bench_tracker(
     ``progress``, if given, is called with the number of frames done (for a progress bar).
     """
     sc = _long_scenario(rig, duration_s, rate_hz, sigma_px, seed)
-    tracker = Tracker(rig, sigma_px=sigma_px, covariance=covariance)
+    sigma_rig = DetectorModel(sigma_px=sigma_px).sigma_at(rig.size[0])  # the estimators work in the rig's pixels
+    tracker = Tracker(rig, sigma_px=sigma_rig, covariance=covariance)
     lat = np.empty(sc.t_s.size)
     gc.collect()
     rss_start = None
@@ -118,7 +119,7 @@ def bench_tracker(
     rss_end = rss_mb()
     floor = floor_latencies_s(min(sc.t_s.size, 3000), rate_hz, tracker.config.lag_s, np.random.default_rng(seed))
     short = _long_scenario(rig, batch_s, rate_hz, sigma_px, seed + 1)
-    offline = Tracker(rig, sigma_px=sigma_px, covariance=False, keep_history=True)
+    offline = Tracker(rig, sigma_px=sigma_rig, covariance=False, keep_history=True)
     for j in range(short.t_s.size):
         offline.update(short.t_s[j], short.left[j], short.right[j])
     t0 = time.perf_counter()
@@ -153,8 +154,10 @@ def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standof
     rows = []
     for sigma in sigmas_px:
         for name in SCENARIOS:
-            sc = make_scenario(name, rig, DetectorModel(sigma_px=sigma), seed=seed)
-            runs = {m: run_method(m, sc, standoff_m, sigma, batch=(m == "tracker")) for m in METHODS}
+            detector = DetectorModel(sigma_px=sigma)
+            sc = make_scenario(name, rig, detector, seed=seed)
+            sigma_rig = detector.sigma_at(rig.size[0])
+            runs = {m: run_method(m, sc, standoff_m, sigma_rig, batch=(m == "tracker")) for m in METHODS}
             b = runs["tracker"].batch.setpoint_err_px[sc.t_s >= 1.0]
             rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
                                     float(np.median(b[np.isfinite(b)]))))  # fmt: skip
@@ -185,8 +188,9 @@ def bench_causal_bound(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, sta
     rows = []
     for sigma in sigmas_px:
         for name in SCENARIOS:
-            sc = make_scenario(name, rig, DetectorModel(sigma_px=sigma), seed=seed)
-            tracker = make_method("tracker", rig, standoff_m, sigma, keep_history=True)
+            detector = DetectorModel(sigma_px=sigma)
+            sc = make_scenario(name, rig, detector, seed=seed)
+            tracker = make_method("tracker", rig, standoff_m, detector.sigma_at(rig.size[0]), keep_history=True)
             causal = [tracker.update(t, sc.left[j], sc.right[j]) for j, t in enumerate(sc.t_s)]
             batch = {e.t_s: e for e in tracker.smooth()}
             truth = sc.true_setpoint_px(standoff_m)

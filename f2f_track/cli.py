@@ -404,7 +404,7 @@ def _parser_bench_tracker(sub) -> None:
     _add_rig(bt)
     bt.add_argument("--duration-s", type=float, default=3600.0, help="length of the generated log, seconds")
     bt.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
-    bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels")
+    bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
     bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.set_defaults(func=_bench)
@@ -422,7 +422,13 @@ def _parser_bench_detector(sub) -> None:
 def _parser_bench_accuracy(sub) -> None:
     ba = sub.add_parser("accuracy", help="every method on every scenario against ground truth")
     _add_rig(ba)
-    ba.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0], help="detector noise levels, px")
+    ba.add_argument(
+        "--sigma-px",
+        type=float,
+        nargs="+",
+        default=[2.0, 10.0],
+        help="detector noise levels, pixels at 640 px width (the estimators are told them in the rig's pixels)",
+    )
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     ba.add_argument(

@@ -15,7 +15,7 @@ from f2f_track.estimate import Estimate
 from f2f_track.keypoints import check_detections
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
-from f2f_track.stereo import DEPTH_RANGE_M, MAX_EPIPOLAR_PX, triangulate_checked
+from f2f_track.stereo import DEPTH_RANGE_M, triangulate_checked
 
 __all__ = ["per_frame_setpoint"]
 
@@ -31,7 +31,7 @@ def per_frame_setpoint(
     *,
     t_s: float = 0.0,
     anchor: str = "centroid",
-    max_epipolar_px: float = MAX_EPIPOLAR_PX,
+    max_epipolar_px: float | None = None,
     depth_range_m: tuple[float, float] = DEPTH_RANGE_M,
 ) -> Estimate | None:
     """The paper's setpoint from one stereo frame.
@@ -51,7 +51,8 @@ def per_frame_setpoint(
     anchor : {"centroid", "nose_bridge"}
         Which point of the body is put on the optical axis.
     max_epipolar_px, depth_range_m
-        Triangulation gates, see :func:`f2f_track.stereo.triangulate`.
+        Triangulation gates, see :func:`f2f_track.stereo.triangulate` (the epipolar gate scales
+        with the rig's focal length by default).
 
     Returns
     -------

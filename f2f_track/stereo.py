@@ -17,12 +17,13 @@ import numpy as np
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections
 from f2f_track.rig import StereoRig
 
-__all__ = ["PointStatus", "StereoPoints", "triangulate", "triangulate_checked", "MAX_EPIPOLAR_PX", "DEPTH_RANGE_M"]
+__all__ = ["PointStatus", "StereoPoints", "triangulate", "triangulate_checked", "MAX_EPIPOLAR_RAD", "DEPTH_RANGE_M"]
 
-#: Largest vertical disagreement (rectified pixels) of one keypoint between the two views. It
-#: catches mismatched or swapped keypoints, not detector noise: at 10 px per-axis noise the
-#: difference has a 14 px standard deviation.
-MAX_EPIPOLAR_PX = 40.0
+#: Largest vertical disagreement of one keypoint between the two rectified views, as an angle
+#: (rad): 40 px at the 464 px focal length of a 640-px-wide, 69-degree camera, whatever the
+#: rig's resolution. It catches mismatched or swapped keypoints, not detector noise: at 10 px
+#: per-axis noise on such a camera the difference has a 14 px standard deviation.
+MAX_EPIPOLAR_RAD = 40.0 / 464.0
 #: Depths (left camera z, metres) outside this range are rejected.
 DEPTH_RANGE_M = (0.2, 30.0)
 
@@ -107,7 +108,7 @@ def triangulate(
     left,
     right,
     pcutoff: float = 0.05,
-    max_epipolar_px: float = MAX_EPIPOLAR_PX,
+    max_epipolar_px: float | None = None,
     depth_range_m: tuple[float, float] = DEPTH_RANGE_M,
 ) -> StereoPoints:
     """Triangulate the six keypoints of one stereo frame.
@@ -119,8 +120,9 @@ def triangulate(
         ``(u_px, v_px, likelihood)`` in raw pixels of each view; NaN rows are not detected.
     pcutoff : float
         Likelihoods below this count as not detected (DeepLabCut's cut-off; the paper used 0.05).
-    max_epipolar_px : float
-        Largest ``|v_L - v_R|`` in rectified pixels.
+    max_epipolar_px : float, optional
+        Largest ``|v_L - v_R|`` in rectified pixels; by default :data:`MAX_EPIPOLAR_RAD` at the
+        rig's rectified focal length.
     depth_range_m : (float, float)
         Accepted range of depths along the left optical axis, metres.
 
@@ -142,11 +144,13 @@ def triangulate_checked(
     L: np.ndarray,
     Rd: np.ndarray,
     pcutoff: float = 0.05,
-    max_epipolar_px: float = MAX_EPIPOLAR_PX,
+    max_epipolar_px: float | None = None,
     depth_range_m: tuple[float, float] = DEPTH_RANGE_M,
 ) -> StereoPoints:
     """:func:`triangulate` for detections already through :func:`check_detections` (the frame
     gate's output), so the per-frame path checks each array once."""
+    if max_epipolar_px is None:
+        max_epipolar_px = MAX_EPIPOLAR_RAD * rig.rectification.f_px
     sL, sR = _view_status(L, rig.left, pcutoff), _view_status(Rd, rig.right, pcutoff)
     okL, okR = sL == _OK, sR == _OK
     rect = rig.rectification

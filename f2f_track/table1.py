@@ -72,9 +72,11 @@ def run_table1(rig: StereoRig, sigma_px: float = 10.0, frames: int = 50, rate_hz
     for r, (row, pose) in enumerate(PAPER_POSES.items()):
         for c, distance in enumerate(DISTANCES_M):
             spec = dataclasses.replace(base, pose=pose, distance_m=distance)
-            sc = make_scenario(spec, rig, DetectorModel(sigma_px=sigma_px), seed=seed + 10 * r + c)
+            detector = DetectorModel(sigma_px=sigma_px)
+            sc = make_scenario(spec, rig, detector, seed=seed + 10 * r + c)
             truth = sc.true_setpoint_px(standoff_m)
             res = [_stats(evaluate(m, rig, sc.t_s, sc.left, sc.right, truth, None, standoff_m,
-                                   sigma_px).setpoint_err_px) for m in ("per-frame", "tracker")]  # fmt: skip
+                                   detector.sigma_at(rig.size[0])).setpoint_err_px)
+                   for m in ("per-frame", "tracker")]  # fmt: skip
             cells.append(Table1Cell(row, distance, int(sc.t_s.size), *res[0], *res[1]))
     return cells

@@ -56,7 +56,7 @@ from f2f_track.keypoints import (
 )
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
-from f2f_track.stereo import triangulate_checked
+from f2f_track.stereo import MAX_EPIPOLAR_RAD, triangulate_checked
 
 __all__ = ["TrackerConfig", "Tracker"]
 
@@ -121,9 +121,11 @@ class TrackerConfig:
         Spread of torso length / latent scale (a near-definition).
     min_init_points : int
         Keypoints triangulated in one frame needed to (re)initialise the pose.
-    gate_px, gate_growth_px_per_s : float
-        A detection farther than ``gate_px + gate_growth_px_per_s * (time since last measurement)``
-        from its prediction is dropped (raw pixels).
+    gate_rad, gate_growth_rad_per_s : float
+        A detection farther than ``gate_rad + gate_growth_rad_per_s * (time since last
+        measurement)`` from its prediction is dropped; angles, converted to raw pixels with the
+        left camera's focal length (60 px and 200 px/s at 464 px), so that one setting serves
+        every resolution.
     swap_ratio : float
         A swapped assignment is taken when its pixel cost is below this fraction of the given one.
     initializing_s : float
@@ -133,8 +135,9 @@ class TrackerConfig:
         iterations) before the smoother starts; no estimate before that.
     lost_after_s : float
         Without accepted measurements for this long the track is ``lost``.
-    max_epipolar_px : float
-        Stereo pairs further apart (rectified rows) enter as two monocular measurements.
+    max_epipolar_rad : float
+        Stereo pairs further apart (rectified rows, as an angle: 40 px at a 464 px focal length)
+        enter as two monocular measurements.
     covariance : bool
         Compute the 6x6 covariance of ``body2cam`` every update (costs a marginal).
     keep_history : bool
@@ -169,14 +172,14 @@ class TrackerConfig:
     learned_shape_sigma_m: float = 0.02
     torso_scale_sigma: float = 0.01
     min_init_points: int = 4
-    gate_px: float = 60.0
-    gate_growth_px_per_s: float = 200.0
+    gate_rad: float = 60.0 / 464.0
+    gate_growth_rad_per_s: float = 200.0 / 464.0
     swap_ratio: float = 0.5
     initializing_s: float = 0.3
     init_window_s: float = 0.6
     init_iterations: int = 30
     lost_after_s: float = 2.0
-    max_epipolar_px: float = 40.0
+    max_epipolar_rad: float = MAX_EPIPOLAR_RAD
     covariance: bool = True
     keep_history: bool = False
     ibvs_gain: float = 0.5
@@ -191,7 +194,7 @@ class TrackerConfig:
             "block_s",
             "shape_epoch_s",
             "lost_after_s",
-            "gate_px",
+            "gate_rad",
             "ratio_spread",
             "shape_prior_sigma_m",
             "learned_shape_sigma_m",
@@ -254,6 +257,9 @@ class Tracker:
         self.rig = rig
         self.config = dataclasses.replace(config or TrackerConfig(), **overrides)
         self._geo = _Geometry(rig)
+        # the config's angles in pixels: raw left pixels for the gate, rectified rows for stereo
+        self._f_raw_px = float(rig.left.K[0, 0])
+        self._max_epipolar_px = self.config.max_epipolar_rad * rig.rectification.f_px
         self._ratios = ratio_priors(self.config.anthropometry_group)
         self._noise_models: dict[tuple[str, float], gtsam.noiseModel.Base] = {}
         self._torso_ratio = 1.0
@@ -337,7 +343,7 @@ class Tracker:
         self._count_outside(frame.t_s, left, right)
         if self._initialized:
             left, right = self._associate(frame.t_s, left, right, flags)
-        pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, cfg.max_epipolar_px)
+        pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, self._max_epipolar_px)
         if not self._initialized:
             return self._buffer_for_init(frame, pts)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
@@ -710,7 +716,7 @@ class Tracker:
     def _associate(self, t_s: float, left: np.ndarray, right: np.ndarray, flags: list[str]):
         """Undo left/right label swaps and drop detections far from the prediction."""
         cfg = self.config
-        gate = cfg.gate_px + cfg.gate_growth_px_per_s * (t_s - self._last_measured_t)
+        gate = (cfg.gate_rad + cfg.gate_growth_rad_per_s * (t_s - self._last_measured_t)) * self._f_raw_px
         out = []
         for view, det, pred in zip(_VIEWS, (left, right), self._predicted_px(t_s), strict=True):
             det = det.copy()

@@ -245,3 +245,20 @@ def test_pose_adjoint_is_gtsams(rng):
     for _ in range(5):
         T = gtsam.Pose3.Expmap(rng.normal(size=6)).matrix()
         np.testing.assert_allclose(pose_adjoint(T), gtsam.Pose3(T).AdjointMap(), atol=1e-12)
+
+
+def test_one_configuration_serves_every_resolution(paper_rig):
+    """The same dive seen by the rig at 640x480 and at 1600x1200 (every pixel figure 2.5x): with
+    the detector's noise given in each rig's pixels, the errors scale by 2.5 and nothing else
+    changes (the gates are angles). With the gates in fixed pixels, the 1600 px rig dropped good
+    detections as outliers."""
+    big = paper_rig.scaled(2.5)
+    detector = DetectorModel(sigma_px=10.0)
+    medians = []
+    for rig in (paper_rig, big):
+        sc = make_scenario(SHORT, rig, detector, seed=3)
+        tracker = Tracker(rig, sigma_px=detector.sigma_at(rig.size[0]))
+        est = _run(tracker, sc)
+        medians.append(np.nanmedian(_errors(est, sc)[sc.t_s > 1.0]) / (rig.size[0] / 640))
+        assert tracker.stats["outliers"] < 0.05 * 6 * len(sc.t_s) * 2  # the 4 % outliers, not more
+    assert medians[1] == pytest.approx(medians[0], rel=0.1)

@@ -64,13 +64,17 @@ class DetectorModel:
     side_on_cos: float = 0.35
     away_cos: float = 0.3
 
+    def sigma_at(self, width_px: int) -> float:
+        """``sigma_px`` in pixels of an image ``width_px`` wide: what an estimator should be told."""
+        return self.sigma_px * width_px / REFERENCE_WIDTH_PX
+
     def detect(self, uv_px: np.ndarray, visible: np.ndarray, rng: np.random.Generator, width_px: int) -> np.ndarray:
         """Detections (6, 3) of one view from true pixels (6, 2) and visibility (6,).
 
         NaN rows in ``uv_px`` (outside the image or behind the camera) stay NaN.
         """
         scale = width_px / REFERENCE_WIDTH_PX
-        sigma = self.sigma_px * scale
+        sigma = self.sigma_at(width_px)
         err = rng.normal(0.0, sigma, (N_KEYPOINTS, 2))
         outlier = rng.random(N_KEYPOINTS) < self.outlier_rate
         err[outlier] = self.outlier_scale_px * scale * rng.standard_cauchy((int(outlier.sum()), 2))
