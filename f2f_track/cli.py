@@ -40,11 +40,12 @@ class _Progress:
         self._shown = False
 
 
-def _load_rig(path):
+def _load_rig(paths):
+    """The rig of ``--rig``: one file, or a ROS camera_info pair (left, right)."""
     from f2f_track.demo import DEFAULT_RIG
     from f2f_track.rig import StereoRig
 
-    return StereoRig.load(path or DEFAULT_RIG)
+    return StereoRig.load(*(paths or [DEFAULT_RIG]))
 
 
 def _print_replay(report) -> None:
@@ -303,7 +304,18 @@ def _bench_detector(args) -> None:
 
 
 def _add_rig(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--rig", type=Path, help="calibration file (default: calib/paper_640x480.yaml)")
+    parser.add_argument("--rig", type=Path, nargs="+", action=_RigPaths, metavar="FILE",
+                        help="calibration file, or the left and right camera_info of a ROS pair "
+                             "(default: calib/paper_640x480.yaml)")  # fmt: skip
+
+
+class _RigPaths(argparse.Action):
+    """``--rig FILE [RIGHT]``: one or two paths."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if len(values) > 2:
+            parser.error(f"{option_string} takes one calibration file or a ROS pair (two), got {len(values)}")
+        setattr(namespace, self.dest, values)
 
 
 def _add_replay_options(parser: argparse.ArgumentParser) -> None:

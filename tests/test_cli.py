@@ -114,3 +114,16 @@ def test_unknown_command_exits_2():
     with pytest.raises(SystemExit) as info:
         main(["fly"])
     assert info.value.code == 2
+
+
+def test_rig_may_be_a_ros_camera_info_pair(paper_rig, tmp_path):
+    left, right = tmp_path / "left.yaml", tmp_path / "right.yaml"
+    paper_rig.save(left, "ros", right)
+    assert main(["simulate", "station_keeping", "--duration-s", "1", "--rig", str(left), str(right),
+                 "--out", str(tmp_path)]) == 0  # fmt: skip
+    rig = read_log(tmp_path / "station_keeping.jsonl").rig  # R, T come back through the ROS rectification
+    np.testing.assert_allclose(rig.R, paper_rig.R, atol=1e-9)
+    np.testing.assert_allclose(rig.T, paper_rig.T, atol=1e-9)
+    np.testing.assert_allclose(rig.left.K, paper_rig.left.K)
+    with pytest.raises(SystemExit):
+        main(["simulate", "station_keeping", "--rig", str(left), str(right), str(right), "--out", str(tmp_path)])
