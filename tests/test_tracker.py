@@ -262,3 +262,16 @@ def test_one_configuration_serves_every_resolution(paper_rig):
         medians.append(np.nanmedian(_errors(est, sc)[sc.t_s > 1.0]) / (rig.size[0] / 640))
         assert tracker.stats["outliers"] < 0.05 * 6 * len(sc.t_s) * 2  # the 4 % outliers, not more
     assert medians[1] == pytest.approx(medians[0], rel=0.1)
+
+
+def test_epoch_timestamps_give_the_same_track(paper_rig, clean_scenario):
+    """ROS stamps count seconds since 1970: the blocks of the smoother, the motion prior and the
+    gates see only differences, so the track is the same to float rounding."""
+    sc = clean_scenario
+    runs = []
+    for offset in (0.0, 1.7e9):
+        tracker = Tracker(paper_rig, sigma_px=1.0)
+        runs.append([tracker.update(t + offset, sc.left[j], sc.right[j]) for j, t in enumerate(sc.t_s)])
+    assert [e is None for e in runs[0]] == [e is None for e in runs[1]]
+    diff = max(np.abs(a.setpoint_px - b.setpoint_px).max() for a, b in zip(*runs, strict=True) if a is not None)
+    assert diff < 1e-3
