@@ -35,12 +35,13 @@ __all__ = [
 #: Rotation part of ``body2cam`` for a body that faces the camera upright: Ry(pi).
 FACING_ROTATION = np.diag([-1.0, 1.0, -1.0])
 FACING_ROTATION.setflags(write=False)
+_FACING_DIAGONAL = np.diagonal(FACING_ROTATION)  # it is diagonal
 _DEGENERATE = 1e-9  # m^2 (cross products) and m (hip offset): below this the frame is undefined
 
 
 def cross(a, b) -> np.ndarray:
     """Cross product of two 3-vectors (np.cross costs ~20 us a call; this ~1.5 us)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    return np.array(_cross(a, b))
 
 
 def _points(P) -> np.ndarray:
@@ -172,7 +173,7 @@ def facing_pose_and_points(P_body, standoff_m: float, anchor: str = "centroid") 
     T[:3, :3] = FACING_ROTATION
     offset = FACING_ROTATION @ P_body[NOSE_BRIDGE] if anchor == "nose_bridge" else 0.0
     T[:3, 3] = np.array([0.0, 0.0, standoff_m]) - offset
-    P_cam = P_body * np.array([-1.0, 1.0, -1.0]) + T[:3, 3]  # FACING_ROTATION is diagonal
+    P_cam = P_body * _FACING_DIAGONAL + T[:3, 3]  # FACING_ROTATION @ p, row-wise
     if (P_cam[:, 2] <= 0.0).any():
         raise GeometryError(f"standoff_m = {standoff_m} m puts keypoints of this shape at or behind the camera")
     return T, P_cam

@@ -99,7 +99,7 @@ def check_detections(detections, name: str = "detections") -> np.ndarray:
 def detected_mask(detections: np.ndarray, pcutoff: float) -> np.ndarray:
     """Boolean (6,) mask of keypoints with no NaN and likelihood >= ``pcutoff``."""
     finite = ~np.isnan(detections).any(axis=1)
-    return finite & (np.nan_to_num(detections[:, 2], nan=-1.0) >= pcutoff)
+    return finite & (detections[:, 2] >= pcutoff)  # a NaN likelihood compares False
 
 
 class BodypartMap:

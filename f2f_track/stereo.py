@@ -86,13 +86,9 @@ _NON_POSITIVE, _EPIPOLAR, _DEPTH = (int(s) for s in (PointStatus.NON_POSITIVE_DI
 
 def _view_status(det: np.ndarray, cam, pcutoff: float) -> np.ndarray:
     """Per keypoint: missing (NaN), below the cut-off, outside the image, or OK (in that order)."""
-    u, v, lik = det[:, 0], det[:, 1], det[:, 2]
-    w, h = cam.size
-    inside = (u >= -0.5) & (u < w - 0.5) & (v >= -0.5) & (v < h - 0.5)  # False where NaN
-    above = lik >= pcutoff
-    status = np.where(inside, _OK, _OUTSIDE)
-    status[~above] = _BELOW
-    status[np.isnan(u) | np.isnan(v) | np.isnan(lik)] = _MISSING
+    status = np.where(cam.in_image(det[:, :2]), _OK, _OUTSIDE)  # NaN is not inside
+    status[~(det[:, 2] >= pcutoff)] = _BELOW
+    status[np.isnan(det).any(axis=1)] = _MISSING
     return status
 
 

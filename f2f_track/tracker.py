@@ -53,6 +53,7 @@ from f2f_track.keypoints import (
     NOSE_BRIDGE,
     RIGHT_HIP,
     RIGHT_SHOULDER,
+    detected_mask,
 )
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
@@ -364,9 +365,7 @@ class Tracker:
         """Detections outside the image are not used; count and log them (a detector never
         answers outside its image, so they point at a mismatched rig or a corrupt log)."""
         for view, det, cam in (("left", left, self.rig.left), ("right", right, self.rig.right)):
-            (w, h), u, v = cam.size, det[:, 0], det[:, 1]
-            inside = (u >= -0.5) & (u < w - 0.5) & (v >= -0.5) & (v < h - 0.5)
-            outside = ~(inside | np.isnan(u) | np.isnan(v))
+            outside = ~(cam.in_image(det[:, :2]) | np.isnan(det[:, :2]).any(axis=1))
             if outside.any():
                 self.stats["outside_image"] += int(outside.sum())
                 log.info("t=%.3f s: %s view: %s outside the image, not used", t_s, view,
@@ -720,8 +719,7 @@ class Tracker:
         out = []
         for view, det, pred in zip(_VIEWS, (left, right), self._predicted_px(t_s), strict=True):
             det = det.copy()
-            usable = det[:, 2] >= cfg.pcutoff  # False where NaN
-            usable &= ~(np.isnan(det[:, 0]) | np.isnan(det[:, 1]))
+            usable = detected_mask(det, cfg.pcutoff)
             # D[j, k]: detection j to prediction k, pixels
             D = np.hypot(det[:, None, 0] - pred[None, :, 0], det[:, None, 1] - pred[None, :, 1])
             for pair_name, (a, b) in _PAIRS.items():
