@@ -55,6 +55,7 @@ from f2f_track.keypoints import (
     RIGHT_SHOULDER,
     detected_mask,
 )
+from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
 from f2f_track.stereo import MAX_EPIPOLAR_RAD, triangulate_checked
@@ -145,6 +146,13 @@ class TrackerConfig:
         Keep every factor and estimate, for :meth:`Tracker.smooth` (memory grows with the log).
     ibvs_gain, ibvs_interaction, ibvs_dof : float, str, tuple of bool
         Control law of :meth:`Tracker.ibvs`: lambda (1/s), which L, actuated axes.
+    max_camera_speed_m_per_s, max_camera_rate_rad_per_s : float
+        A ``camera_motion`` faster than this over its interval is refused as absurd.
+    diver_speed_m_per_s, diver_rate_rad_per_s : float
+        Where the camera's motion is known: spread of the diver's own speed, about and along its
+        body axes, per frame (a between factor from the camera's motion), so that the camera's
+        motion is not explained as the diver's; with the constant-velocity prior it acts as a
+        spread of about a third of this on the diver's velocity over a second.
     """
 
     standoff_m: float = 2.0
@@ -186,6 +194,10 @@ class TrackerConfig:
     ibvs_gain: float = 0.5
     ibvs_interaction: str = "mean"
     ibvs_dof: tuple[bool, ...] = (True, True, True, True, True, True)
+    max_camera_speed_m_per_s: float = 3.0
+    max_camera_rate_rad_per_s: float = 3.0
+    diver_speed_m_per_s: float = 1.0
+    diver_rate_rad_per_s: float = 1.0
 
     def __post_init__(self):
         check_standoff(self.standoff_m)
@@ -269,6 +281,11 @@ class Tracker:
         self.learned_shape: np.ndarray | None = None
         self._frame_index = 0
         self._epoch = -1
+        self._motion_limits = MotionLimits(self.config.max_camera_speed_m_per_s, self.config.max_camera_rate_rad_per_s)
+        self._odometry = MotionAccumulator()
+        self._last_call_t: float | None = None
+        self._motion: tuple[gtsam.Pose3, np.ndarray] | None = None  # this frame's camera motion, if known
+        self._motion_raw: CameraMotion | None = None
         self._history_graph = gtsam.NonlinearFactorGraph()
         self._history_values = gtsam.Values()
         # per frame: t_s, pose index, epoch, status, flags, factors in the history when it was estimated
@@ -298,14 +315,18 @@ class Tracker:
         self._last_measured_t: float | None = None
         self._init_t: float | None = None
         self._epoch_t: float | None = None
-        self._init_buffer: list[tuple[Frame, object]] = []
+        # (frame, triangulation, camera motion since the previous buffered frame or None)
+        self._init_buffer: list[tuple[Frame, object, tuple | None]] = []
+        self._init_pending = MotionAccumulator()
+        self._current_frame: Frame | None = None
         self._stamp_scale: tuple[int, float] | None = None
         self._last_estimate: Estimate | None = None
         self._prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
+        self._motion_last: tuple[gtsam.Pose3, np.ndarray] | None = None  # the last interval's
 
     # ---- frame in ---------------------------------------------------------------------------
 
-    def update(self, t_s, left, right) -> Estimate | None:
+    def update(self, t_s, left, right, camera_motion=None) -> Estimate | None:
         """Take one stereo frame and return the current estimate.
 
         Parameters
@@ -315,6 +336,12 @@ class Tracker:
         left, right : array_like, shape (6, 3)
             ``(u_px, v_px, likelihood)`` per keypoint in raw pixels of each view; NaN rows or
             likelihoods below ``pcutoff`` are not detected.
+        camera_motion : CameraMotion, (cam2prevcam, covariance) or 4x4, optional
+            The left camera's motion since the previous call (:mod:`f2f_track.motion`;
+            covariance rotation first). With it the motion prior models the diver's own motion
+            and the camera's is not mistaken for it; a motion that is not rigid, not finite or
+            absurd is refused (``stats["camera_motion_rejected"]``, logged) and the interval
+            treated as one of unknown motion.
 
         Returns
         -------
@@ -322,9 +349,13 @@ class Tracker:
             None for a rejected frame (non-finite or non-increasing timestamp, malformed arrays:
             logged and counted in ``gate.rejected``) and before the first initialisation.
         """
+        self._take_camera_motion(t_s, camera_motion)
         frame = self.gate.check(t_s, left, right)
         if frame is None:
             return None
+        self._current_frame = frame
+        self._motion_raw = self._odometry.take()
+        self._motion = self._as_pose(self._motion_raw)
         try:
             return self._update(frame)
         except (RuntimeError, KeypointError, GeometryError) as exc:  # a numerical failure must not stop the loop
@@ -334,6 +365,30 @@ class Tracker:
             self._drop_track()
             self.learned_shape = shape
             return None
+
+    def _take_camera_motion(self, t_s, camera_motion) -> None:
+        """Check this call's camera motion and add it to the interval since the last used frame."""
+        try:
+            t = float(t_s)
+        except (TypeError, ValueError, OverflowError):
+            t = float("nan")
+        dt = t - self._last_call_t if self._last_call_t is not None and np.isfinite(t) else None
+        if np.isfinite(t):
+            self._last_call_t = t
+        if camera_motion is None:
+            self._odometry.add(None)
+            return
+        motion, reason = check_camera_motion(camera_motion, dt, self._motion_limits)
+        if motion is None:
+            self.stats["camera_motion_rejected"] += 1
+            log.warning("t=%s s: camera_motion refused (%s); interval of unknown motion", t_s, reason)
+        else:
+            self.stats["camera_motion_used"] += 1
+        self._odometry.add(motion)
+
+    @staticmethod
+    def _as_pose(motion: CameraMotion | None) -> tuple[gtsam.Pose3, np.ndarray] | None:
+        return None if motion is None else (gtsam.Pose3(motion.cam2prevcam), motion.covariance)
 
     def _update(self, frame: Frame) -> Estimate | None:
         cfg = self.config
@@ -408,6 +463,7 @@ class Tracker:
             self._history_values.insert(values)
         self._read_back(i, t_s)
         self._last_i, self._last_t = i, t_s
+        self._motion_last = self._motion
 
     def _finish(self, t_s: float, status: str, i: int, flags: tuple[str, ...]) -> Estimate:
         estimate = self._estimate(t_s, status, i, flags)
@@ -438,8 +494,9 @@ class Tracker:
     def _buffer_for_init(self, frame: Frame, pts) -> Estimate | None:
         """Collect frames until ``init_window_s`` is covered, then solve them in one batch."""
         cfg = self.config
+        self._init_pending.add(self._motion_raw)
         if pts.valid.sum() >= cfg.min_init_points:
-            self._init_buffer.append((frame, pts))
+            self._init_buffer.append((frame, pts, self._as_pose(self._init_pending.take())))
         while self._init_buffer and frame.t_s - self._init_buffer[0][0].t_s > 2 * cfg.init_window_s:
             self._init_buffer.pop(0)
         span = frame.t_s - self._init_buffer[0][0].t_s if self._init_buffer else 0.0
@@ -450,14 +507,20 @@ class Tracker:
         return self._finish(frame.t_s, "initializing", i, ())
 
     def _initial_poses(self, buffer, template: np.ndarray) -> list[gtsam.Pose3]:
-        """Candidate ``camL2model`` poses for the buffered frames.
+        """Candidate ``camL2model`` poses of the first buffered frame.
 
         Rigid alignment of the template to the median triangulated keypoints, and PnP of the
         template on the median left-image keypoints (all solutions of IPPE and SQPnP): with
         noisy disparities, a foreshortened torso (prone, head toward the camera) is otherwise
         easily initialised back to front.
         """
-        P = np.stack([pts.P_cam for _, pts in buffer])
+        # each frame's points in the first buffered frame's camera, where the camera's motion is known
+        P, cam2first = [], np.eye(4)
+        for n, (_, pts, motion) in enumerate(buffer):
+            if n and motion is not None:
+                cam2first = cam2first @ motion[0].matrix()
+            P.append(transform_points(cam2first, pts.P_cam))
+        P = np.stack(P)
         seen = (~np.isnan(P[..., 0])).any(axis=0)
         candidates = []
         if seen.sum() >= 3:
@@ -465,7 +528,7 @@ class Tracker:
             A = template[seen]
             R = kabsch(A - A.mean(axis=0), B - B.mean(axis=0))
             candidates.append((R, B.mean(axis=0) - R @ A.mean(axis=0)))
-        uv = np.stack([np.where(pts.left_ok[:, None], frame.left[:, :2], np.nan) for frame, pts in buffer])
+        uv = np.stack([np.where(pts.left_ok[:, None], frame.left[:, :2], np.nan) for frame, pts, _ in buffer])
         left_seen = (~np.isnan(uv[..., 0])).sum(axis=0) > len(buffer) // 2
         if left_seen.sum() >= 4:
             xy = self.rig.left.undistort(np.nanmedian(uv[:, left_seen], axis=0))
@@ -502,9 +565,10 @@ class Tracker:
         self._velocity = np.zeros(6)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
         prior_sigma_m = cfg.learned_shape_sigma_m if self.learned_shape is not None else cfg.shape_prior_sigma_m
-        poses = []
-        for frame, pts in buffer:
+        poses, motions = [], []
+        for frame, pts, motion in buffer:
             i = self._next_index()
+            motions.append(motion if poses else None)
             values.insert(keys.pose(i), self._pose)
             self._add_head(graph, values, i, frame.t_s)
             if not poses:
@@ -517,10 +581,13 @@ class Tracker:
         solutions = []
         for pose in candidates:
             start = gtsam.Values(values)
-            for i, _ in poses:
-                start.update(keys.pose(i), pose)
+            chain = [pose]
+            for motion in motions[1:]:  # the diver at rest, the camera moving as it is told
+                chain.append(chain[-1] if motion is None else chain[-1].compose(motion[0]))
+            for (i, _), X in zip(poses, chain, strict=True):
+                start.update(keys.pose(i), X)
             full = gtsam.NonlinearFactorGraph(graph)
-            full.push_back(self._init_motion(poses, pose))
+            full.push_back(self._init_motion(poses, chain, motions))
             result = gtsam.LevenbergMarquardtOptimizer(full, start, params).optimize()
             solutions.append((full.error(result), full, result))
         _, graph, values = min(solutions, key=lambda s: s[0])
@@ -530,10 +597,13 @@ class Tracker:
         self._initialized = True
         self._init_t = self._last_measured_t = t_last
         self._commit(graph, values, stamps, poses[-1][0], t_last)
+        self._motion_last = motions[-1]
+        if buffer[-1][0] is not self._current_frame:  # the current frame was not buffered
+            self._odometry.known = False
         if self._prev is not None:  # the window's last interval: the first motion factor's and prediction's
             self._pose_before = self._smoother.pose3(keys.pose(self._prev[0]))
             dt = t_last - self._prev[1]
-            self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / dt
+            self._velocity = self._relative_velocity(self._pose_before, self._pose, dt, motions[-1])
         for i, t in poses[:-1]:
             self._record_history(t, i, "initializing", ())
         self.stats["initializations"] += 1
@@ -610,39 +680,65 @@ class Tracker:
         graph.add(gtsam.PriorFactorPoint3(keys.landmark(e, RIGHT_SHOULDER), L[RIGHT_SHOULDER], noise.covariance(plane)))
 
     def _motion_factor(self, a: tuple[int, float], b: tuple[int, float], X: gtsam.Pose3,
-                       before: tuple[int, float] | None = None, lin=None):  # fmt: skip
+                       before: tuple[int, float] | None = None, lin=None, motions=(None, None)):  # fmt: skip
         """The motion prior from frame ``a`` to frame ``b`` (``(i, t_s)`` each): a random walk;
         for constant velocity, a bounded relative velocity over the first interval of a track
         (``before`` None), else the second difference over ``before, a, b`` linearised at the
         poses ``lin``. The diver's body-axis noise is mapped into the camera pose's tangent at
-        ``X`` (``camL2model``)."""
+        ``X`` (``camL2model``). ``motions``: the camera's own motion (``(cam2prevcam,
+        covariance)`` or None) over the interval before ``a`` and over ``a`` to ``b``; where
+        known, it is taken out of the relative motion, so the prior is on the diver's motion
+        alone, and its covariance is added."""
         cfg = self.config
         (ia, ta), (ib, tb) = a, b
         dt = tb - ta
+        D2 = motions[1]
         if cfg.motion_model == "random_walk" or before is None:
             if cfg.motion_model == "random_walk":
                 root = np.sqrt(dt)
                 sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
             else:
                 sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
-            model = noise.pose_random_walk(*sigmas, X.inverse().AdjointMap())
-            return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), gtsam.Pose3(), model)
+            extra = None if D2 is None else D2[1]
+            model = noise.pose_random_walk(*sigmas, X.inverse().AdjointMap(), extra)
+            measured = gtsam.Pose3() if D2 is None else D2[0]
+            return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), measured, model)
         i0, t0 = before
         dts = (ta - t0, dt)
+        D1 = motions[0]
+        extras = [(None if D is None else D[1]) for D in (D1, D2)]
         W = noise.twist_change_whitener(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2,
-                                        X.AdjointMap(), *dts)  # fmt: skip
-        return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W)
+                                        X.AdjointMap(), *dts, *extras)  # fmt: skip
+        poses_of = tuple(None if D is None else D[0] for D in (D1, D2))
+        return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W,
+                                                poses_of)  # fmt: skip
 
-    def _init_motion(self, poses: list[tuple[int, float]], X: gtsam.Pose3) -> gtsam.NonlinearFactorGraph:
+    def _slow_diver_factor(self, ia: int, ib: int, dt: float, X: gtsam.Pose3, motion) -> gtsam.NonlinearFactor:
+        """With the camera's motion known, the diver's own motion over one interval is small:
+        ``x(ib) ~ x(ia) * cam2prevcam``, spread by the diver's speed over ``dt`` (body axes, mapped
+        into the camera pose's tangent at ``X``) and the motion's own covariance."""
+        cfg = self.config
+        model = noise.pose_random_walk(cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt,
+                                       X.inverse().AdjointMap(), motion[1])  # fmt: skip
+        return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), motion[0], model)
+
+    def _init_motion(self, poses: list[tuple[int, float]], chain: list[gtsam.Pose3], motions: list
+                     ) -> gtsam.NonlinearFactorGraph:  # fmt: skip
         """The motion factors of the initialisation window, every frame starting at the
-        candidate pose ``X`` at rest (a linearised prior must be made per candidate: they differ
+        candidate pose (moved by the camera's motion where known) and the diver at rest (a
+        linearised prior must be made per candidate: they differ
         by up to 180 degrees). The first interval bounds the relative velocity; without the
         constant-velocity prior inside the window, each frame's depth would be nearly free and
         noisy disparities would inflate the body scale from the start (docs/tracker.md)."""
         g = gtsam.NonlinearFactorGraph()
         for n in range(1, len(poses)):
             before = poses[n - 2] if n >= 2 else None
-            g.add(self._motion_factor(poses[n - 1], poses[n], X, before, (X, X, X)))
+            lin = (chain[max(n - 2, 0)], chain[n - 1], chain[n])
+            pair = (motions[n - 1] if n >= 2 else None, motions[n])
+            g.add(self._motion_factor(poses[n - 1], poses[n], chain[n - 1], before, lin, pair))
+            if motions[n] is not None:
+                dt = poses[n][1] - poses[n - 1][1]
+                g.add(self._slow_diver_factor(poses[n - 1][0], poses[n][0], dt, chain[n - 1], motions[n]))
         return g
 
     def _add_motion(self, graph, values, i: int, t_s: float) -> None:
@@ -652,15 +748,29 @@ class Tracker:
         lin = None
         if self._prev is not None and self.config.motion_model == "constant_velocity":
             lin = (self._pose_before, self._pose, X_i)
-        graph.add(self._motion_factor((self._last_i, self._last_t), (i, t_s), self._pose, self._prev, lin))
+        graph.add(self._motion_factor((self._last_i, self._last_t), (i, t_s), self._pose, self._prev, lin,
+                                      (self._motion_last, self._motion)))  # fmt: skip
+        if self._motion is not None:
+            graph.add(self._slow_diver_factor(self._last_i, i, t_s - self._last_t, self._pose, self._motion))
         self._prev = (self._last_i, self._last_t)
         values.insert(keys.pose(i), X_i)
+
+    @staticmethod
+    def _relative_velocity(X0: gtsam.Pose3, X1: gtsam.Pose3, dt: float, motion) -> np.ndarray:
+        """The diver's twist seen from the camera over an interval (rotation first, per second),
+        the camera's own motion taken out where known."""
+        Y = X0.between(X1)
+        if motion is not None:
+            Y = Y.compose(motion[0].inverse())
+        return gtsam.Pose3.Logmap(Y) / dt
 
     def _predicted_pose(self, t_s: float) -> gtsam.Pose3:
         """``camL2model`` at ``t_s`` under constant velocity from the latest estimate (kept for
         the frame: association and the new pose's initial value use the same)."""
         if self._prediction is None or self._prediction[0] != (t_s, self._last_i):
             X = self._pose.compose(gtsam.Pose3.Expmap(self._velocity * (t_s - self._last_t)))
+            if self._motion is not None:
+                X = X.compose(self._motion[0])
             self._prediction = ((t_s, self._last_i), X)
         return self._prediction[1]
 
@@ -745,7 +855,7 @@ class Tracker:
         if self.config.motion_model == "constant_velocity" and self._last_i not in (None, i):
             # the twist of the last interval; that pose is also the next motion factor's first
             self._pose_before = sm.pose3(keys.pose(self._last_i))
-            self._velocity = gtsam.Pose3.Logmap(self._pose_before.between(self._pose)) / (t_s - self._last_t)
+            self._velocity = self._relative_velocity(self._pose_before, self._pose, t_s - self._last_t, self._motion)
         self._landmarks = np.array([sm.point3(self._key(k, i)) for k in range(N_KEYPOINTS)])
         if self.config.keep_history:
             self._history_values.insert_or_assign(keys.pose(i), self._pose)

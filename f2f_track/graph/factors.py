@@ -56,21 +56,34 @@ def torso_scale_factor(
     return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(1), [key_neck, key_lh, key_rh, key_s], error)
 
 
-def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, dt1: float, dt2: float):
-    """Residual (6,) ``Log(X1^-1 X2) / dt2 - Log(X0^-1 X1) / dt1`` (the change of the mean twist
-    between two consecutive intervals, rotation first) and its Jacobians wrt X0, X1, X2."""
-    H = [np.zeros((6, 6), order="F") for _ in range(6)]
-    a = gtsam.Pose3.Logmap(X0.between(X1, H[0], H[1]), H[2])
-    b = gtsam.Pose3.Logmap(X1.between(X2, H[3], H[4]), H[5])
+def _relative_twist(Xa: gtsam.Pose3, Xb: gtsam.Pose3, D: gtsam.Pose3 | None):
+    """``Log(Xa^-1 Xb D^-1)`` (6,) and its Jacobians wrt Xa and Xb: the camera's motion
+    relative to the body between two frames, less the camera's own motion ``D`` (cam2prevcam;
+    None: none known), i.e. the body's motion seen from the camera."""
+    Ha, Hb, Hlog = (np.zeros((6, 6), order="F") for _ in range(3))
+    Y = Xa.between(Xb, Ha, Hb)
+    if D is not None:
+        Hy, Hd = np.zeros((6, 6), order="F"), np.zeros((6, 6), order="F")
+        Y = Y.compose(D.inverse(), Hy, Hd)
+        Ha, Hb = Hy @ Ha, Hy @ Hb
+    a = gtsam.Pose3.Logmap(Y, Hlog)
+    return a, Hlog @ Ha, Hlog @ Hb
+
+
+def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, dt1: float, dt2: float,
+                            D1: gtsam.Pose3 | None = None, D2: gtsam.Pose3 | None = None):  # fmt: skip
+    """Residual (6,) ``Log(X1^-1 X2 D2^-1) / dt2 - Log(X0^-1 X1 D1^-1) / dt1`` (the change of
+    the body's mean twist between two consecutive intervals, rotation first) and its Jacobians
+    wrt X0, X1, X2. ``D1``, ``D2``: the camera's own motion over each interval (cam2prevcam;
+    None: not known, the camera's motion is then part of the relative motion)."""
+    a, Ja0, Ja1 = _relative_twist(X0, X1, D1)
+    b, Jb1, Jb2 = _relative_twist(X1, X2, D2)
     r = b / dt2 - a / dt1
-    J0 = -(H[2] @ H[0]) / dt1
-    J1 = (H[5] @ H[3]) / dt2 - (H[2] @ H[1]) / dt1
-    J2 = (H[5] @ H[4]) / dt2
-    return r, J0, J1, J2
+    return r, -Ja0 / dt1, Jb1 / dt2 - Ja1 / dt1, Jb2 / dt2
 
 
-def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float],
-                             whiten: np.ndarray) -> gtsam.LinearContainerFactor:  # fmt: skip
+def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float], whiten: np.ndarray,
+                             motions: tuple = (None, None)) -> gtsam.LinearContainerFactor:  # fmt: skip
     """A constant-velocity prior on three consecutive poses without velocity variables: the
     change of mean twist, :func:`second_difference_error`, linearised at ``poses`` (their current
     estimates) and held as a GTSAM ``LinearContainerFactor``, so iSAM2 evaluates it in C++
@@ -78,8 +91,9 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     wrapper copies the Values into each call). Re-linearised by GTSAM to first order about that
     point; the relative motions it sees are a frame's, small, so the first order holds.
     ``whiten`` (6, 6): ``W.T @ W`` is the residual's information matrix
-    (:func:`f2f_track.graph.noise.twist_change_whitener`)."""
-    r, *J = second_difference_error(*poses, *dts)
+    (:func:`f2f_track.graph.noise.twist_change_whitener`). ``motions``: the camera's own motion
+    over each interval, see :func:`second_difference_error`."""
+    r, *J = second_difference_error(*poses, *dts, *motions)
     A = [whiten @ j for j in J]
     b = -(whiten @ r)
     lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(6))

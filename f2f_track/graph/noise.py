@@ -38,15 +38,19 @@ def mono_px(sigma_px: float) -> gtsam.noiseModel.Base:
     return gtsam.noiseModel.Isotropic.Sigma(2, sigma_px)
 
 
-def pose_random_walk(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray) -> gtsam.noiseModel.Base:
+def pose_random_walk(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray, extra_cov=None
+                     ) -> gtsam.noiseModel.Base:  # fmt: skip
     """Relative-pose noise of the camera in the body frame, for body motion of the given sigmas.
 
     The diver turns about its own origin and translates: noise ``diag(rot, rot, rot, t, t, t)``
     in the body frame, mapped into the camera pose's tangent space by ``adjoint``
     (``Ad(camL2model^-1)``), so a turn of the diver is not mistaken for a large translation.
+    ``extra_cov`` (6, 6), rotation first: added in that tangent (the camera motion's own).
     """
     cov_body = np.diag(np.r_[np.full(3, rot_sigma_rad**2), np.full(3, trans_sigma_m**2)])
     cov = adjoint @ cov_body @ adjoint.T + np.eye(6) * 1e-12
+    if extra_cov is not None:
+        cov = cov + extra_cov
     return gtsam.noiseModel.Gaussian.Covariance(cov)
 
 
@@ -61,16 +65,29 @@ def twist_change(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt1:
     return gtsam.noiseModel.Gaussian.Covariance(cov)
 
 
-def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.ndarray, dt1: float, dt2: float
-                          ) -> np.ndarray:  # fmt: skip
+def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.ndarray, dt1: float, dt2: float,
+                          extra1=None, extra2=None) -> np.ndarray:  # fmt: skip
     """The whitening matrix W (6, 6) of :func:`twist_change`'s noise, ``W.T @ W = cov^-1``, in
     closed form: ``S^-1/2 adjoint^-1 / sqrt((dt1 + dt2) / 3)``. ``adjoint_inv`` is the inverse of
     that function's ``adjoint`` (``Ad(camL2model)``: camera-pose tangent -> body tangent). The
     tracker builds one per frame; going through a Gaussian noise model costs a Cholesky
-    factorisation and an inverse more."""
+    factorisation and an inverse more.
+
+    ``extra1``, ``extra2`` (6, 6), rotation first, camera-pose tangent: the covariances of the
+    camera's own motion over the two intervals, when it was taken out of the residual; they
+    enter as ``extra / dt**2`` (to first order the residual's error is the motion's, over dt),
+    and W is then the inverse Cholesky factor of the sum."""
     root = np.sqrt(3.0 / (dt1 + dt2))
     inv_sigma = np.array([1.0 / rot_accel] * 3 + [1.0 / trans_accel] * 3) * root
-    return inv_sigma[:, None] * np.asarray(adjoint_inv, dtype=np.float64)
+    W = inv_sigma[:, None] * np.asarray(adjoint_inv, dtype=np.float64)
+    if extra1 is None and extra2 is None:
+        return W
+    Winv = np.linalg.inv(W)
+    cov = Winv @ Winv.T
+    for extra, dt in ((extra1, dt1), (extra2, dt2)):
+        if extra is not None:
+            cov = cov + np.asarray(extra, dtype=np.float64) / dt**2
+    return np.linalg.inv(np.linalg.cholesky(cov))
 
 
 def point_random_walk(sigma_m: float) -> gtsam.noiseModel.Base:

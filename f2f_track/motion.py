@@ -1,0 +1,123 @@
+"""The camera's own motion between frames (ego-motion), checked and accumulated.
+
+``Tracker.update(t_s, left, right, camera_motion=...)`` takes the left camera's motion since the
+previous call: ``cam2prevcam`` (4, 4), the current left optical frame's pose in the previous
+one (it maps current camera coordinates into the previous camera's), and its covariance (6, 6)
+in GTSAM's Pose3 tangent order, rotation first (rad), then translation (m), as a right
+perturbation ``cam2prevcam * Exp(xi)`` (docs/conventions.md). It may come from odometry, a DVL
+and IMU, visual odometry or the integrated commanded twist.
+
+A motion that is not a rigid transform, not finite, or absurd for one frame is refused with a
+reason (counted by the tracker); the tracker then treats that interval as one of unknown motion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator"]
+
+_RIGID_TOL = 1e-6
+
+
+class CameraMotion(NamedTuple):
+    """``cam2prevcam`` (4, 4) and ``covariance`` (6, 6), rotation first (see the module)."""
+
+    cam2prevcam: np.ndarray
+    covariance: np.ndarray
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """What one interval's camera motion may be: at most ``max_speed_m_per_s`` and
+    ``max_rate_rad_per_s`` times the interval (plus ``slack_s`` of either, for clock jitter);
+    ``default_sigma_rad``/``default_sigma_m``: the covariance of a motion given without one."""
+
+    max_speed_m_per_s: float = 3.0
+    max_rate_rad_per_s: float = 3.0
+    slack_s: float = 0.1
+    default_sigma_rad: float = 0.01
+    default_sigma_m: float = 0.01
+
+
+def _rotation_angle(R: np.ndarray) -> float:
+    return float(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+def check_camera_motion(value, dt_s: float | None, limits: MotionLimits) -> tuple[CameraMotion | None, str]:
+    """``(motion, "")`` for a usable camera motion, ``(None, reason)`` otherwise.
+
+    ``value`` is a :class:`CameraMotion`, a ``(cam2prevcam, covariance)`` pair, or a bare 4x4
+    (then the covariance is ``limits``' default). ``dt_s`` is the time since the previous frame
+    (None: not known, only the rigidity and finiteness are checked). Never raises.
+    """
+    try:
+        if isinstance(value, tuple | list) and len(value) == 2:
+            T, cov = np.array(value[0], dtype=np.float64), np.array(value[1], dtype=np.float64)
+        else:
+            T = np.array(value, dtype=np.float64)
+            cov = np.diag([limits.default_sigma_rad**2] * 3 + [limits.default_sigma_m**2] * 3)
+    except (TypeError, ValueError, OverflowError) as exc:
+        return None, f"not a 4x4 transform and a 6x6 covariance ({exc})"
+    if T.shape != (4, 4) or cov.shape != (6, 6):
+        return None, f"shapes {T.shape} and {cov.shape}, expected (4, 4) and (6, 6)"
+    if not (np.isfinite(T).all() and np.isfinite(cov).all()):
+        return None, "not finite"
+    R = T[:3, :3]
+    if not (np.allclose(R.T @ R, np.eye(3), atol=_RIGID_TOL) and np.linalg.det(R) > 0
+            and np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=_RIGID_TOL)):  # fmt: skip
+        return None, "not a rigid transform (rotation not orthonormal, or last row not 0 0 0 1)"
+    if not np.allclose(cov, cov.T, atol=1e-12 + 1e-9 * np.abs(cov).max()) or np.linalg.eigvalsh(cov).min() <= 0:
+        return None, "covariance not symmetric positive definite"
+    if dt_s is not None:
+        span = max(dt_s, 0.0) + limits.slack_s
+        dist, angle = float(np.linalg.norm(T[:3, 3])), _rotation_angle(R)
+        if dist > limits.max_speed_m_per_s * span or angle > limits.max_rate_rad_per_s * span:
+            return None, (f"absurd for {dt_s:.3f} s: {dist:.3f} m and {np.degrees(angle):.1f} deg "
+                          f"(limits {limits.max_speed_m_per_s} m/s, {limits.max_rate_rad_per_s} rad/s)")  # fmt: skip
+    return CameraMotion(T, cov), ""
+
+
+def _adjoint(T: np.ndarray) -> np.ndarray:
+    """GTSAM's Pose3 adjoint (rotation first) of a 4x4 transform."""
+    R, t = T[:3, :3], T[:3, 3]
+    skew = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+    out = np.zeros((6, 6))
+    out[:3, :3] = out[3:, 3:] = R
+    out[3:, :3] = skew @ R
+    return out
+
+
+class MotionAccumulator:
+    """The camera's motion since the last frame the tracker used, composed over the calls in
+    between (frames it rejected or skipped still moved the camera). Unknown as soon as one call
+    in the interval had none."""
+
+    def __init__(self):
+        self.reset(known=False)
+
+    def reset(self, known: bool = True) -> None:
+        """Start a new interval at the frame just used."""
+        self.T = np.eye(4)
+        self.cov = np.zeros((6, 6))
+        self.known = known
+        self.calls = 0
+
+    def add(self, motion: CameraMotion | None) -> None:
+        self.calls += 1
+        if motion is None:
+            self.known = False
+            return
+        # (A Exp(a)) (B Exp(b)) = A B Exp(Ad(B^-1) a) Exp(b): first-order covariance propagation
+        Ad = _adjoint(np.linalg.inv(motion.cam2prevcam))
+        self.cov = Ad @ self.cov @ Ad.T + motion.covariance
+        self.T = self.T @ motion.cam2prevcam
+
+    def take(self) -> CameraMotion | None:
+        """The interval's motion (None if unknown), and a new interval."""
+        out = CameraMotion(self.T, self.cov) if self.known and self.calls else None
+        self.reset()
+        return out
