@@ -23,7 +23,8 @@ from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
-__all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "bench_tracker", "bench_detector", "bench_causal_bound",
+__all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "ServoRow", "bench_tracker", "bench_detector",
+           "bench_causal_bound", "bench_servo",
            "floor_latencies_s", "rss_mb"]  # fmt: skip
 
 
@@ -254,3 +255,39 @@ def bench_detector(rig: StereoRig, model_path, frames: int = 90, seed: int = 0) 
     total_ms = np.array(total[10:]) * 1e3
     return DetectorBench(str(model_path), (W, H), float(images_per_s), float(np.median(pair[10:]) * 1e3),
                          float(np.median(total_ms)), float(np.percentile(total_ms, 99)), len(total))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ServoRow:
+    """One closed-loop run of ``f2f-track bench servo``: where, what, and its summary."""
+
+    rig: str
+    pose: str
+    motion: str
+    sigma_px: float
+    camera_motion: str
+    summary: object  # f2f_track.sim.servo.ServoSummary
+
+
+def bench_servo(rigs: dict, poses, sigmas_px, motions=("hover",), methods=("perfect", "tracker", "kalman", "per-frame"),
+                camera_motions=("none", "odometry"), seed: int = 1, duration_s: float = 40.0,
+                progress=None) -> list[ServoRow]:  # fmt: skip
+    """The closed-loop grid: every rig (name -> StereoRig) x pose x diver motion x noise, each
+    method; the tracker once per ``camera_motions`` entry (the others never use it)."""
+    from f2f_track.sim.servo import ServoSpec, run_servo, summarize_servo
+
+    rows, done = [], 0
+    for rig_name, rig in rigs.items():
+        for pose in poses:
+            for motion in motions:
+                for sigma in sigmas_px:
+                    for method in methods:
+                        for cm in camera_motions if method == "tracker" else ("none",):
+                            spec = ServoSpec(pose=pose, motion=motion, duration_s=duration_s,
+                                             detector=DetectorModel(sigma_px=sigma), camera_motion=cm)  # fmt: skip
+                            run = run_servo(method, rig, spec, seed=seed)
+                            rows.append(ServoRow(rig_name, pose, motion, sigma, cm, summarize_servo(run)))
+                            done += 1
+                            if progress is not None:
+                                progress(done)
+    return rows

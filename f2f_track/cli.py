@@ -303,6 +303,178 @@ def _bench_detector(args) -> None:
           f"(both views + tracker) = {r.frames_per_s:.1f} frames/s over {r.frames} rendered frames")  # fmt: skip
 
 
+CAMERA_MOTIONS = ("none", "odometry", "commanded")
+SERVO_POSES = ("upright_facing", "upright_away", "inverted_facing", "side_on", "prone_oblique", "prone_facing")
+_SERVO_HEADER = (f"{'method':10} {'cam motion':10} {'face 2nd half':>13} {'t face s':>8} {'min m':>6} "
+                 f"{'out of view':>11} "
+                 f"{'final m':>7} {'final deg':>9} {'twist err m/s':>13} {'rad/s':>6}")  # fmt: skip
+
+
+def _servo_line(method: str, camera_motion: str, s) -> str:
+    return (f"{method:10} {camera_motion:10} {s.face_frac_second_half:13.1%} {s.time_to_face_s:8.1f} "
+            f"{s.min_distance_m:6.2f} {s.out_of_view_frames:11d} {s.final_pos_err_m:7.2f} "
+            f"{s.final_facing_err_deg:9.1f} "
+            f"{s.twist_err_lin_m_per_s:13.3f} {s.twist_err_ang_rad_per_s:6.3f}")  # fmt: skip
+
+
+def _servo_spec(args, camera_motion: str):
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.servo import ServoSpec
+
+    try:
+        return ServoSpec(pose=args.pose, motion=args.motion, distance_m=args.distance_m,
+                         bearing_rad=np.radians(args.bearing_deg), duration_s=args.duration_s,
+                         standoff_m=args.standoff_m, detector=DetectorModel(sigma_px=args.sigma_px),
+                         camera_motion=camera_motion)  # fmt: skip
+    except ValueError as exc:
+        raise SystemExit(f"f2f-track servo: error: {exc}") from None
+
+
+def _servo(args) -> None:
+    import json
+
+    from f2f_track.sim.servo import run_servo, summarize_servo
+
+    rig = _load_rig(args.rig)
+    runs, bar = {}, _Progress()
+    for method in args.servo_methods:
+        for cm in args.camera_motion if method == "tracker" else ("none",):
+            name = method if method != "tracker" or len(args.camera_motion) == 1 else f"tracker ({cm})"
+            runs[name] = run_servo(
+                method,
+                rig,
+                _servo_spec(args, cm),
+                seed=args.seed,
+                progress=lambda d, n, name=name: bar(name[:10], d, n) if sys.stderr.isatty() else None,
+            )
+    bar.end()
+    print(f"servo: {args.pose}, diver {args.motion}, start {args.distance_m} m at {args.bearing_deg} deg, "
+          f"{args.duration_s:g} s at 15 Hz; detector {args.sigma_px} px at 640 px; rig {rig.size[0]}x{rig.size[1]}; "
+          f"seed {args.seed}; face to face: < 0.3 m and < 20 deg")  # fmt: skip
+    print(_SERVO_HEADER)
+    summaries = {}
+    for name, run in runs.items():
+        summaries[name] = summarize_servo(run)
+        print(_servo_line(run.method, run.spec.camera_motion, summaries[name]))
+    if args.out is not None:
+        from f2f_track.plots import servo_figures
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "servo.json").write_text(json.dumps({n: vars(s) for n, s in summaries.items()}, indent=1))
+        for path in servo_figures(runs, args.out):
+            print(f"wrote {path}")
+
+
+def _bench_servo(args) -> None:
+    import json
+
+    from f2f_track.bench import bench_servo
+    from f2f_track.rig import StereoRig
+
+    rigs = {}
+    for paths in args.rig or [[Path(_default_rig())]]:
+        rigs[Path(paths[0]).stem] = StereoRig.load(*paths)
+    methods = ("perfect", "tracker", "kalman", "per-frame")
+    n_total = len(rigs) * len(args.poses) * len(args.motions) * len(args.sigma_px) * (3 + len(args.camera_motion))
+    bar = _Progress()
+    rows = bench_servo(
+        rigs,
+        args.poses,
+        args.sigma_px,
+        args.motions,
+        methods,
+        args.camera_motion,
+        args.seed,
+        args.duration_s,
+        progress=lambda d: bar("servo", d, n_total) if sys.stderr.isatty() else None,
+    )
+    bar.end()
+    print(f"servo bench: start 3.5 m at 35 deg, {args.duration_s:g} s at 15 Hz, seed {args.seed}; 4% outliers, "
+          "2% swaps, 3% dropouts, self-occlusion; face to face: < 0.3 m and < 20 deg")  # fmt: skip
+    print(f"{'rig':40} {'pose':16} {'motion':8} {'sigma':>5} " + _SERVO_HEADER)
+    for r in rows:
+        print(f"{r.rig:40} {r.pose:16} {r.motion:8} {r.sigma_px:5.0f} " + _servo_line(r.summary.method, r.camera_motion,
+                                                                                      r.summary))  # fmt: skip
+    perfect = {(r.rig, r.pose, r.motion, r.sigma_px): r.summary for r in rows if r.summary.method == "perfect"}
+    print("\nconverged (face to face >= 90 % of the second half) where the perfect-perception controller converged:")
+    for method, cm in [("tracker", c) for c in args.camera_motion] + [("kalman", "none"), ("per-frame", "none")]:
+        mine = [r for r in rows if r.summary.method == method and r.camera_motion == cm]
+        ref = [r for r in mine if perfect[(r.rig, r.pose, r.motion, r.sigma_px)].converged]
+        ok = sum(r.summary.converged for r in ref)
+        print(
+            f"  {method:10} camera motion {cm:9}: {ok} of {len(ref)} (perfect converged in {len(ref)} of {len(mine)})"
+        )
+    if args.json is not None:
+        args.json.write_text(
+            json.dumps(
+                [
+                    {
+                        "rig": r.rig,
+                        "pose": r.pose,
+                        "motion": r.motion,
+                        "sigma_px": r.sigma_px,
+                        "camera_motion": r.camera_motion,
+                        **vars(r.summary),
+                    }
+                    for r in rows
+                ],
+                indent=1,
+            )
+        )
+        print(f"wrote {args.json}")
+
+
+def _default_rig():
+    from f2f_track.demo import DEFAULT_RIG
+
+    return DEFAULT_RIG
+
+
+def _parser_servo(sub) -> None:
+    from f2f_track.sim.servo import DIVER_MOTIONS, SERVO_METHODS
+
+    sv = sub.add_parser("servo", help="close the loop: a simulated robot driven by each method's IBVS twist")
+    _add_rig(sv)
+    sv.add_argument("--pose", default="upright_facing", help="the diver's canonical pose (f2f_track.sim.poses)")
+    sv.add_argument("--motion", default="hover", choices=tuple(DIVER_MOTIONS), help="the diver's own motion")
+    sv.add_argument("--methods", nargs="+", dest="servo_methods", default=list(SERVO_METHODS),
+                    choices=SERVO_METHODS, help="controller sources, side by side")  # fmt: skip
+    sv.add_argument("--camera-motion", nargs="+", default=["none", "odometry"], choices=CAMERA_MOTIONS,
+                    help="what the tracker is told of the camera's motion (one run each)")  # fmt: skip
+    sv.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    sv.add_argument("--distance-m", type=float, default=3.5, help="start distance to the diver, metres")
+    sv.add_argument("--bearing-deg", type=float, default=35.0, help="start bearing off the diver's facing, degrees")
+    sv.add_argument("--duration-s", type=float, default=40.0, help="length of the run, seconds")
+    sv.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    sv.add_argument("--seed", type=int, default=1, help="random seed (diver, articulation, detector noise)")
+    sv.add_argument("--out", type=Path, default=None, help="folder for servo.json and the figures")
+    sv.set_defaults(func=_servo)
+
+
+def _parser_bench_servo(sub) -> None:
+    from f2f_track.sim.servo import DIVER_MOTIONS
+
+    bs = sub.add_parser("servo", help="the closed-loop grid: poses x noise x rigs, every method")
+    bs.add_argument(
+        "--rig",
+        type=Path,
+        nargs="+",
+        action="append",
+        metavar="FILE",
+        help="a calibration file or a ROS camera_info pair; repeat for more rigs (default: the paper rig)",
+    )
+    bs.add_argument("--poses", nargs="+", default=list(SERVO_POSES), help="canonical diver poses")
+    bs.add_argument("--motions", nargs="+", default=["hover"], choices=tuple(DIVER_MOTIONS), help="diver motions")
+    bs.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0],
+                    help="detector noise levels, px at 640 px width")  # fmt: skip
+    bs.add_argument("--camera-motion", nargs="+", default=["none", "odometry"], choices=CAMERA_MOTIONS,
+                    help="what the tracker is told of the camera's motion")  # fmt: skip
+    bs.add_argument("--duration-s", type=float, default=40.0, help="length of each run, seconds")
+    bs.add_argument("--seed", type=int, default=1, help="random seed")
+    bs.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
+    bs.set_defaults(func=_bench_servo)
+
+
 def _add_rig(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rig", type=Path, nargs="+", action=_RigPaths, metavar="FILE",
                         help="calibration file, or the left and right camera_info of a ROS pair "
@@ -461,11 +633,13 @@ def build_parser() -> argparse.ArgumentParser:
     _parser_simulate(sub)
     _parser_table1(sub)
     _parser_track(sub)
+    _parser_servo(sub)
     bench = sub.add_parser("bench", help="benchmarks that print figures")
     bench_sub = bench.add_subparsers(dest="target", required=True)
     _parser_bench_tracker(bench_sub)
     _parser_bench_detector(bench_sub)
     _parser_bench_accuracy(bench_sub)
+    _parser_bench_servo(bench_sub)
     return ap
 
 

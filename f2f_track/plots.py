@@ -14,7 +14,7 @@ import numpy as np
 
 from f2f_track.keypoints import KEYPOINTS
 
-__all__ = ["replay_figures"]
+__all__ = ["replay_figures", "servo_figures"]
 
 _COLOURS = {"tracker": "tab:blue", "tracker (batch)": "tab:cyan", "kalman": "tab:orange", "per-frame": "tab:red"}
 _STATUS_COLOURS = {"initializing": "tab:gray", "tracking": "tab:green", "coasting": "gold", "lost": "tab:red",
@@ -113,3 +113,59 @@ def replay_figures(report, log, rig, out_dir) -> list[Path]:
     out = Path(out_dir)
     return [_setpoints(report, log, rig, out / "setpoints.png"), _error(report, out / "error.png"),
             _status(report, out / "status.png")]  # fmt: skip
+
+
+_SERVO_COLOURS = {"perfect": "black", "tracker": "tab:blue", "kalman": "tab:orange", "per-frame": "tab:red"}
+
+
+def servo_figures(runs: dict, out_dir) -> list[Path]:
+    """Figures of closed-loop runs (name -> :class:`~f2f_track.sim.servo.ServoRun`):
+    ``trajectory.png`` (top-down x-z: each robot's camera path with its heading every 2 s, and
+    the diver's centroid), ``servo_errors.png`` (distance to the standoff point, facing error,
+    twist error against the perfect-perception twist) and ``servo_status.png``."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    paths = []
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    for name, run in runs.items():
+        c = _SERVO_COLOURS.get(run.method, None)
+        xz = run.cam2world[:, [0, 2], 3]
+        ax.plot(xz[:, 0], xz[:, 1], color=c, label=f"robot: {name}")
+        step = max(int(2.0 / (run.t_s[1] - run.t_s[0])), 1)
+        heading = run.cam2world[::step][:, [0, 2], 2]
+        ax.quiver(xz[::step, 0], xz[::step, 1], heading[:, 0], heading[:, 1], color=c, scale=12, width=0.004)
+    diver = next(iter(runs.values())).centroid_world
+    ax.plot(diver[:, 0], diver[:, 2], color="tab:green", lw=3, label="diver (centroid)")
+    ax.scatter(diver[0, 0], diver[0, 2], color="tab:green", marker="o")
+    ax.set_xlabel("world x, m (right at the start)")
+    ax.set_ylabel("world z, m (forward at the start)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax.set_title("top-down: camera paths (arrows: optical axis every 2 s)")
+    paths.append(_save(plt, fig, out / "trajectory.png"))
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for name, run in runs.items():
+        c = _SERVO_COLOURS.get(run.method, None)
+        axes[0].plot(run.t_s, run.pos_err_m, color=c, label=name)
+        axes[1].plot(run.t_s, run.facing_err_deg, color=c, label=name)
+        d = run.twist - run.twist_perfect
+        axes[2].plot(run.t_s, np.linalg.norm(d[:, :3], axis=1), color=c, label=name)
+    axes[0].axhline(0.3, color="gray", ls=":")
+    axes[1].axhline(20.0, color="gray", ls=":")
+    axes[0].set_ylabel("to standoff point, m")
+    axes[1].set_ylabel("facing error, deg")
+    axes[2].set_ylabel("|v - v_perfect|, m/s")
+    axes[2].set_xlabel("time, s")
+    axes[0].legend(fontsize=8)
+    paths.append(_save(plt, fig, out / "servo_errors.png"))
+    fig, ax = plt.subplots(figsize=(9, 0.6 + 0.5 * len(runs)))
+    for row, run in enumerate(runs.values()):
+        for status, colour in _STATUS_COLOURS.items():
+            mask = run.status == status
+            ax.scatter(run.t_s[mask], np.full(mask.sum(), row), color=colour, marker="|", s=80,
+                       label=status if row == 0 else None)  # fmt: skip
+    ax.set_yticks(range(len(runs)), list(runs))
+    ax.set_xlabel("time, s")
+    ax.legend(fontsize=7, ncol=5, loc="upper center", bbox_to_anchor=(0.5, 1.6))
+    paths.append(_save(plt, fig, out / "servo_status.png"))
+    return paths

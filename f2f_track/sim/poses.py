@@ -17,6 +17,7 @@ def _axes(x, y, z) -> np.ndarray:
     return R
 
 
+_C45 = float(np.sqrt(0.5))
 #: name -> rotation of ``body2cam``.
 CANONICAL_POSES: dict[str, np.ndarray] = {
     # upright: head up (body y = +y_cam)
@@ -28,6 +29,9 @@ CANONICAL_POSES: dict[str, np.ndarray] = {
     # prone: horizontal, chest down; facing = head toward the camera
     "prone_facing": _axes((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
     "prone_away": _axes((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+    # half-way between upright facing and prone head-on: the chest faces the camera 45 degrees
+    # from below, the hips further away than the shoulders
+    "prone_oblique": _axes((-1, 0, 0), (0, _C45, _C45), (0, _C45, -_C45)),
     # side-on: upright, chest toward +x_cam (the diver's right side toward the camera)
     "side_on": _axes((0, 0, -1), (0, 1, 0), (1, 0, 0)),
 }

@@ -24,7 +24,8 @@ from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 
-__all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "Hide", "BoxOccluder", "make_scenario", "sample_shape"]
+__all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "Hide", "BoxOccluder", "make_scenario", "sample_shape",
+           "articulate"]
 
 
 @dataclass(frozen=True)
@@ -167,14 +168,15 @@ def _timestamps(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
     return np.sort(t[keep])
 
 
-def _articulate(shape: np.ndarray, t: float, spec: ScenarioSpec, phase: np.ndarray) -> np.ndarray:
-    """The shape at time t: head nod and turn about the neck, shoulder twist about the body y."""
+def articulate(shape: np.ndarray, t: float, nod_rad: float, twist_rad: float, phase: np.ndarray) -> np.ndarray:
+    """The shape (6, 3) at time t: head nod and turn about the neck (amplitude ``nod_rad``),
+    shoulder twist about the body y (``twist_rad``); ``phase`` (>= 3,) offsets the three."""
     P = shape.copy()
-    head = axis_rotation(0, spec.nod_rad * np.sin(2 * np.pi * t / 7.0 + phase[0])) @ axis_rotation(
-        1, spec.nod_rad * np.sin(2 * np.pi * t / 9.0 + phase[1])
+    head = axis_rotation(0, nod_rad * np.sin(2 * np.pi * t / 7.0 + phase[0])) @ axis_rotation(
+        1, nod_rad * np.sin(2 * np.pi * t / 9.0 + phase[1])
     )
     P[NOSE_BRIDGE] = P[NECK] + head @ (shape[NOSE_BRIDGE] - shape[NECK])
-    twist = axis_rotation(1, spec.twist_rad * np.sin(2 * np.pi * t / 6.0 + phase[2]))
+    twist = axis_rotation(1, twist_rad * np.sin(2 * np.pi * t / 6.0 + phase[2]))
     centre = 0.5 * (shape[LEFT_SHOULDER] + shape[RIGHT_SHOULDER])
     for k in (LEFT_SHOULDER, RIGHT_SHOULDER):
         P[k] = centre + twist @ (shape[k] - centre)
@@ -213,7 +215,7 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
     vis_l, vis_r = np.empty((n, N_KEYPOINTS), bool), np.empty((n, N_KEYPOINTS), bool)
     width = rig.size[0]
     for j, t in enumerate(t_s):
-        P = transform_points(_pose(spec, t, phase), _articulate(shape, t, spec, phase))
+        P = transform_points(_pose(spec, t, phase), articulate(shape, t, spec.nod_rad, spec.twist_rad, phase))
         T = body_frame(P)
         uv_l, uv_r = (d[:, :2] for d in project_stereo(rig, P))
         vis_l[j] = vis_r[j] = self_occlusion(T, detector)  # the baseline is small: the same occlusions

@@ -1,6 +1,7 @@
 """Synthetic stereo detections."""
 
 import numpy as np
+import pytest
 
 from f2f_track.anthropometry import mean_shape
 from f2f_track.body import transform_points
@@ -10,8 +11,8 @@ from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 
 def test_poses_are_rotations():
     for R in CANONICAL_POSES.values():
-        np.testing.assert_allclose(R.T @ R, np.eye(3))
-        assert np.linalg.det(R) == 1.0
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-15)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)  # exactly 1 for the axis-aligned poses
 
 
 def test_projection_marks_points_outside_the_image(paper_rig):
