@@ -128,3 +128,39 @@ def test_torso_scale_factor_ties_scale_to_the_torso():
 def test_keys_are_distinct():
     ks = [pose(0), pose(1), head(0), landmark(0, 0), landmark(0, 5), landmark(1, 0), scale(0), scale(1)]
     assert len(set(ks)) == len(ks)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_second_difference_with_camera_motion_jacobians(seed):
+    rng = np.random.default_rng(seed)
+    args = tuple(gtsam.Pose3.Expmap(rng.normal(size=6)) for _ in range(3))
+    D1, D2 = (gtsam.Pose3.Expmap(0.1 * rng.normal(size=6)) for _ in range(2))
+    fun = lambda x0, x1, x2: factors.second_difference_error(x0, x1, x2, 0.07, 0.09, D1, D2)  # noqa: E731
+    _, *J = fun(*args)
+    for n in range(3):
+        np.testing.assert_allclose(J[n], _numerical(fun, args, n), atol=1e-7)
+
+
+def test_second_difference_is_zero_for_a_static_diver_and_a_moving_camera():
+    """The camera moves by D each interval (cam2prevcam), the diver not at all: x(i) = x(i-1) D.
+    Taken out, the residual is zero; left in, it is the change of the camera's twist."""
+    X0 = gtsam.Pose3.Expmap(np.array([0.1, -0.2, 0.3, 1.0, 2.0, -0.5]))
+    D1 = gtsam.Pose3.Expmap(np.array([0.0, 0.03, 0.0, 0.02, 0.0, 0.01]))
+    D2 = gtsam.Pose3.Expmap(np.array([0.01, 0.05, 0.0, 0.03, -0.01, 0.02]))  # the camera turns faster
+    X1, X2 = X0.compose(D1), X0.compose(D1).compose(D2)
+    r, *_ = factors.second_difference_error(X0, X1, X2, 0.07, 0.07, D1, D2)
+    np.testing.assert_allclose(r, 0, atol=1e-12)
+    r, *_ = factors.second_difference_error(X0, X1, X2, 0.07, 0.07)
+    assert np.linalg.norm(r) > 0.3
+
+
+def test_whitener_with_motion_covariance_matches_the_summed_covariance(rng):
+    Ad = gtsam.Pose3.Expmap(rng.normal(size=6)).AdjointMap()
+    E1, E2 = (np.diag(rng.uniform(1e-6, 1e-4, 6)) for _ in range(2))
+    W = noise.twist_change_whitener(0.5, 0.3, Ad, 0.07, 0.06, E1, E2)
+    cov = (
+        np.linalg.inv(Ad) @ np.diag([0.25] * 3 + [0.09] * 3) @ np.linalg.inv(Ad).T * 0.13 / 3
+        + E1 / 0.07**2
+        + E2 / 0.06**2
+    )
+    np.testing.assert_allclose(W.T @ W, np.linalg.inv(cov), rtol=1e-8)
