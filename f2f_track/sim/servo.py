@@ -75,7 +75,8 @@ class Vehicle:
     dof : tuple of 6 bool
         Actuated vehicle axes (vx, vy, vz, wx, wy, wz); the others are held at zero.
     max_speed_m_per_s, max_rate_rad_per_s : float
-        Limits on the norm of the linear and of the angular velocity (the command is scaled).
+        Limits on the norm of the linear and of the angular velocity: the command is scaled by one
+        factor until both hold, so that its direction is kept.
     max_accel_m_per_s2, max_ang_accel_rad_per_s2 : float
         Limits on the change of each velocity component per second.
     velocity_noise_m_per_s, velocity_noise_rad_per_s : float
@@ -111,11 +112,11 @@ class Vehicle:
         zeroed, speed-limited."""
         v = twist_to_vehicle(np.asarray(twist_cam, dtype=np.float64), np.asarray(self.cam2vehicle))
         v[~np.asarray(self.dof, dtype=bool)] = 0.0
-        for sl, limit in ((slice(0, 3), self.max_speed_m_per_s), (slice(3, 6), self.max_rate_rad_per_s)):
-            norm = float(np.linalg.norm(v[sl]))
-            if norm > limit:
-                v[sl] *= limit / norm
-        return v
+        # one factor for both limits: scaling the linear and the angular part apart would turn
+        # the camera more (or less) than the control law asked for what it translates
+        speed, rate = float(np.linalg.norm(v[:3])), float(np.linalg.norm(v[3:]))
+        scale = min(1.0, self.max_speed_m_per_s / max(speed, 1e-12), self.max_rate_rad_per_s / max(rate, 1e-12))
+        return v * scale
 
     def accelerate(self, velocity, target, dt_s: float) -> np.ndarray:
         """The velocity after ``dt_s`` of bounded acceleration toward ``target``."""

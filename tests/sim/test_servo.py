@@ -26,10 +26,11 @@ def test_forward_camera_twist_maps_onto_the_vehicle_axes():
 
 
 def test_vehicle_limits_speed_rate_acceleration_and_axes():
-    veh = Vehicle(dof=(True, True, True, False, False, True))
+    veh = Vehicle(cam2vehicle=np.eye(4), dof=(True, True, True, False, False, True))
     v = veh.command(np.array([2.0, 0.0, 2.0, 1.0, 1.0, 1.0]))
     assert np.linalg.norm(v[:3]) == pytest.approx(0.5) and np.linalg.norm(v[3:]) <= 0.5 + 1e-12
     assert v[3] == v[4] == 0.0  # roll and pitch not actuated
+    np.testing.assert_allclose(v / v[0], [1.0, 0.0, 1.0, 0.0, 0.0, 0.5])  # one scale: the direction is kept
     step = veh.accelerate(np.zeros(6), np.full(6, 10.0), 0.1)
     np.testing.assert_allclose(step, 0.1)  # 1 m/s^2 and 1 rad/s^2 over 0.1 s
     with pytest.raises(ValueError, match="cam2vehicle"):
