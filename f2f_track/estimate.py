@@ -47,6 +47,10 @@ class Estimate:
     flags : tuple of str
         What the method noticed in this frame, e.g. ``"swap:left:shoulders"`` (a left/right label
         swap in the left view, corrected) or ``"outlier:right:neck"`` (a detection rejected).
+    orientation_ambiguous : bool
+        The data do not yet tell the estimated turn from its mirror (:mod:`f2f_track.mirror`):
+        a controller should not turn toward the face-to-face pose yet (``Tracker.ibvs`` holds
+        the turn and only approaches and centres).
     """
 
     t_s: float
@@ -60,6 +64,7 @@ class Estimate:
     depth_m: np.ndarray
     covariance: np.ndarray | None = None
     flags: tuple[str, ...] = ()
+    orientation_ambiguous: bool = False
 
     def __post_init__(self):
         if self.status not in STATUSES:
@@ -73,4 +78,5 @@ class Estimate:
         object.__setattr__(self, "t_s", float(self.t_s))
 
 
-_ARRAY_FIELDS = tuple(f.name for f in fields(Estimate) if f.name not in ("t_s", "status", "flags"))
+_ARRAY_FIELDS = tuple(f.name for f in fields(Estimate) if f.name not in ("t_s", "status", "flags",
+                                                                          "orientation_ambiguous"))

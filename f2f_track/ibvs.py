@@ -120,13 +120,17 @@ class IBVSCommand(NamedTuple):
     L: np.ndarray
 
 
-def ibvs_command(estimate: Estimate, camera: Camera, gain: float = 0.5, interaction: str = "mean", dof=None):
+def ibvs_command(estimate: Estimate, camera: Camera, gain: float = 0.5, interaction: str = "mean", dof=None,
+                 setpoint=None):  # fmt: skip
     """IBVS inputs of an :class:`~f2f_track.Estimate`: its six features against its setpoint.
 
     ``features_px`` are undistorted through ``camera`` (the left camera); depths are the
-    estimate's ``depth_m`` and ``setpoint_depth_m``. See :func:`ibvs_twist` for the rest.
+    estimate's ``depth_m`` and ``setpoint_depth_m``, or those of ``setpoint`` (a
+    :class:`~f2f_track.setpoint.Setpoint`) where one is given instead of the estimate's. See
+    :func:`ibvs_twist` for the rest.
     """
     xy = camera.undistort(estimate.features_px)
-    twist, error, L = ibvs_twist(xy, estimate.depth_m, estimate.setpoint_norm, estimate.setpoint_depth_m,
-                                 gain, interaction, dof)  # fmt: skip
+    norm, depth = (estimate.setpoint_norm, estimate.setpoint_depth_m) if setpoint is None else (setpoint.norm,
+                                                                                                  setpoint.depth_m)
+    twist, error, L = ibvs_twist(xy, estimate.depth_m, norm, depth, gain, interaction, dof)
     return IBVSCommand(twist, error, L)

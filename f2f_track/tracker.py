@@ -36,7 +36,7 @@ import cv2
 import gtsam
 import numpy as np
 
-from f2f_track.anthropometry import mean_shape, ratio_priors, torso_length
+from f2f_track.anthropometry import mean_shape, ratio_priors, segment_stats, torso_length
 from f2f_track.body import body_frame, check_standoff, cross, invert_transform, kabsch, transform_points
 from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
@@ -55,9 +55,10 @@ from f2f_track.keypoints import (
     RIGHT_SHOULDER,
     detected_mask,
 )
+from f2f_track.mirror import MirrorTest, mirror_evidence
 from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
 from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
+from f2f_track.setpoint import held_setpoint, setpoint
 from f2f_track.stereo import MAX_EPIPOLAR_RAD, triangulate_checked
 
 __all__ = ["TrackerConfig", "Tracker"]
@@ -66,6 +67,9 @@ log = logging.getLogger(__name__)
 _PAIRS = {"shoulders": (LEFT_SHOULDER, RIGHT_SHOULDER), "hips": (LEFT_HIP, RIGHT_HIP)}
 _VIEWS = ("left", "right")
 GAUGE_SIGMA_M = 1e-4
+#: How far the mirror test's anatomical template may be from a diver's own keypoints, metres: the
+#: nose bridge's offset in front of the chest varies with the head and with how it is labelled.
+_TEMPLATE_SIGMA_M = np.array([0.03, 0.02, 0.02, 0.02, 0.02, 0.02])
 MOTION_MODELS = ("constant_velocity", "random_walk")
 
 
@@ -121,6 +125,10 @@ class TrackerConfig:
         Prior on the learned shape when a lost track is re-acquired.
     torso_scale_sigma : float
         Spread of torso length / latent scale (a near-definition).
+    torso_prior_spread : float
+        A weak prior on the absolute torso length: the survey's mean, this many times its
+        standard deviation, Huber beyond two sigmas (0: none, the disparities alone set the
+        scale). Not applied when re-acquiring with a learned shape.
     min_init_points : int
         Keypoints triangulated in one frame needed to (re)initialise the pose.
     gate_rad, gate_growth_rad_per_s : float
@@ -153,6 +161,13 @@ class TrackerConfig:
         body axes, per frame (a between factor from the camera's motion), so that the camera's
         motion is not explained as the diver's; with the constant-velocity prior it acts as a
         spread of about a third of this on the diver's velocity over a second.
+    mirror_tau_s, mirror_ambiguous_below, mirror_flip_below, mirror_min_deviation_rad : float
+        The mirror test (:mod:`f2f_track.mirror`): the stereo evidence for the estimated turn
+        over its mirror, a log-likelihood ratio forgotten over ``mirror_tau_s``. Below
+        ``mirror_ambiguous_below`` with the body turned more than ``mirror_min_deviation_rad``
+        from facing, the estimate is ``orientation_ambiguous`` (and :meth:`Tracker.ibvs` holds
+        the turn); below ``mirror_flip_below`` the data back the mirror and the track is
+        re-initialised (``stats["mirror_flips"]``).
     """
 
     standoff_m: float = 2.0
@@ -180,6 +195,7 @@ class TrackerConfig:
     shape_prior_sigma_m: float = 0.3
     learned_shape_sigma_m: float = 0.02
     torso_scale_sigma: float = 0.01
+    torso_prior_spread: float = 1.5
     min_init_points: int = 4
     gate_rad: float = 60.0 / 464.0
     gate_growth_rad_per_s: float = 200.0 / 464.0
@@ -198,6 +214,10 @@ class TrackerConfig:
     max_camera_rate_rad_per_s: float = 3.0
     diver_speed_m_per_s: float = 1.0
     diver_rate_rad_per_s: float = 1.0
+    mirror_tau_s: float = 3.0
+    mirror_ambiguous_below: float = 3.0
+    mirror_flip_below: float = -6.0
+    mirror_min_deviation_rad: float = np.radians(10.0)
 
     def __post_init__(self):
         check_standoff(self.standoff_m)
@@ -274,6 +294,8 @@ class Tracker:
         self._f_raw_px = float(rig.left.K[0, 0])
         self._max_epipolar_px = self.config.max_epipolar_rad * rig.rectification.f_px
         self._ratios = ratio_priors(self.config.anthropometry_group)
+        self._template = mean_shape(self.config.anthropometry_group)
+        self._template_torso_m = torso_length(self._template)
         self._noise_models: dict[tuple[str, float], gtsam.noiseModel.Base] = {}
         self._torso_ratio = 1.0
         self.gate = FrameGate()
@@ -323,6 +345,8 @@ class Tracker:
         self._last_estimate: Estimate | None = None
         self._prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
         self._motion_last: tuple[gtsam.Pose3, np.ndarray] | None = None  # the last interval's
+        self._mirror = MirrorTest(cfg.mirror_tau_s, cfg.mirror_ambiguous_below, cfg.mirror_flip_below,
+                                  cfg.mirror_min_deviation_rad)  # fmt: skip
 
     # ---- frame in ---------------------------------------------------------------------------
 
@@ -400,6 +424,7 @@ class Tracker:
         if self._initialized:
             left, right = self._associate(frame.t_s, left, right, flags)
         pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, self._max_epipolar_px)
+        self._used = (left, right)
         if not self._initialized:
             return self._buffer_for_init(frame, pts)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
@@ -414,7 +439,37 @@ class Tracker:
         if n_meas:
             self._last_measured_t = frame.t_s
         status = self._status(frame.t_s, n_meas)
-        return self._finish(frame.t_s, status, i, tuple(flags))
+        estimate = self._finish(frame.t_s, status, i, tuple(flags), pts)
+        if self._mirror.mirrored:
+            self._flip(frame.t_s)
+        return estimate
+
+    def _mirror_check(self, t_s: float, estimate: Estimate, pts) -> Estimate:
+        """Add this frame's stereo evidence for the estimated turn over its mirror, and mark the
+        estimate ``orientation_ambiguous`` while it is weak."""
+        if pts is not None:
+            cfg = self.config
+            template = self._template * (torso_length(estimate.shape_body) / self._template_torso_m)
+            left, right = self._used
+            sigma = cfg.sigma_px / np.maximum(np.nan_to_num(left[:, 2]), cfg.pcutoff) ** cfg.likelihood_power
+            usable = [np.where(detected_mask(d, cfg.pcutoff)[:, None], d, np.nan) for d in (left, right)]
+            evidence = mirror_evidence(estimate.body2cam, template, self.rig, usable[0], usable[1], sigma,
+                                       _TEMPLATE_SIGMA_M)  # fmt: skip
+            self._mirror.add(t_s, evidence)
+        if not self._mirror.ambiguous(estimate.body2cam):
+            return estimate
+        return dataclasses.replace(estimate, orientation_ambiguous=True,
+                                   flags=estimate.flags + ("ambiguous:orientation",))  # fmt: skip
+
+    def _flip(self, t_s: float) -> None:
+        """The stereo evidence backs the mirror of the estimated turn: start the track again,
+        from the template rather than the shape learned in the wrong turn."""
+        self.stats["mirror_flips"] += 1
+        log.info("t=%.3f s: the stereo evidence backs the mirrored turn (%.1f); re-initialising", t_s,
+                 self._mirror.log_ratio)  # fmt: skip
+        last = self._last_estimate
+        self._drop_track()
+        self.learned_shape, self._last_estimate = None, last
 
     def _count_outside(self, t_s: float, left: np.ndarray, right: np.ndarray) -> None:
         """Detections outside the image are not used; count and log them (a detector never
@@ -465,8 +520,8 @@ class Tracker:
         self._last_i, self._last_t = i, t_s
         self._motion_last = self._motion
 
-    def _finish(self, t_s: float, status: str, i: int, flags: tuple[str, ...]) -> Estimate:
-        estimate = self._estimate(t_s, status, i, flags)
+    def _finish(self, t_s: float, status: str, i: int, flags: tuple[str, ...], pts=None) -> Estimate:
+        estimate = self._mirror_check(t_s, self._estimate(t_s, status, i, flags), pts)
         self._last_estimate = estimate
         self.learned_shape = estimate.shape_body
         self._record_history(t_s, i, status, flags)
@@ -641,6 +696,8 @@ class Tracker:
         # a diver toward the average ratios harder the longer the track
         values.insert(keys.scale(e), np.array([self._scale]))
         self._stamp_scale = (keys.scale(e), t_s)
+        if cfg.torso_prior_spread > 0 and self.learned_shape is None:
+            graph.add(self._torso_length_prior(keys.scale(e)))
         graph.add(
             factors.torso_scale_factor(
                 keys.landmark(e, NECK),
@@ -662,6 +719,16 @@ class Tracker:
                 )
             )
         self._epoch_t = t_s
+
+    def _torso_length_prior(self, key: int) -> gtsam.NonlinearFactor:
+        """The body's absolute size, weakly: the torso length (the latent scale) near the
+        survey's mean, its spread ``torso_prior_spread`` times the survey's, Huber beyond two
+        sigmas. Without it only the disparities fix the scale, and at 10 px a body 30 % too large,
+        turned or tilted to fit the image, fits about as well (docs/tracker.md)."""
+        stats = segment_stats(self.config.anthropometry_group)
+        sigma = float(np.sqrt(stats.cov[2, 2])) * self.config.torso_prior_spread
+        model = noise.robust(noise.isotropic(1, sigma), "huber", 2.0)
+        return gtsam.PriorFactorVector(key, np.array([float(stats.mean[2])]), model)
 
     def _add_gauge(self, graph, e: int) -> None:
         """Fix the model frame to the shape itself: the neck where it is, the left hip on its line
@@ -901,9 +968,18 @@ class Tracker:
         )
 
     def ibvs(self, estimate: Estimate) -> IBVSCommand:
-        """IBVS error, interaction matrix and camera twist for an estimate, with the configured law."""
+        """IBVS error, interaction matrix and camera twist for an estimate, with the configured law.
+
+        While ``estimate.orientation_ambiguous``, the target is the body at its current
+        orientation brought to the standoff (:func:`~f2f_track.setpoint.held_setpoint`): the
+        robot approaches and centres, and turns toward the face-to-face pose only once the turn
+        is known (turning the mirror way would take the diver out of view)."""
         cfg = self.config
-        return ibvs_command(estimate, self.rig.left, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof)
+        held = None
+        if estimate.orientation_ambiguous:
+            held = held_setpoint(estimate.shape_body, estimate.body2cam[:3, :3], self.rig.left, cfg.standoff_m,
+                                 cfg.anchor)  # fmt: skip
+        return ibvs_command(estimate, self.rig.left, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof, held)
 
     # ---- offline ----------------------------------------------------------------------------
 

@@ -1,0 +1,124 @@
+"""Is the body turned the way the estimate says, or the mirror way? Evidence from the images.
+
+A near-planar torso seen from a few metres through a short baseline projects almost the same
+whether it is turned by +theta or by -theta from the line of sight (or tilted toward or away):
+the two differ in which keypoints are nearer (stereo, weak at 10 px and 3 m) and in where the nose
+bridge, in front of the chest, falls between the shoulders (one image, strong). A factor graph
+started in the wrong one of the two can settle there: its shape adapts (the nose moves beside
+the neck) and its covariance, local to that mode, looks confident. This module scores the two
+against each frame's detections, independently of the graph, with a rigid anatomical template
+(the ANSUR II mean shape scaled to the estimate's torso length) at the estimated centroid:
+
+- the estimate's orientation ``R``, and its mirror ``R' = G F R``: ``F`` turns the body half a
+  turn about the line of sight to its centroid, ``G`` half a turn about its new chest normal
+  (which is the old one reflected about the line of sight). Points in the chest's plane keep
+  their image and swap their depths about the centroid; the chest normal, and the nose bridge in
+  front of it, swing to the other side of the line of sight. At a body facing the camera the two
+  coincide;
+- ``dL = sum over keypoints and views of [rho(e') - rho(e)] / (2 sigma^2)``: ``e`` the squared
+  reprojection error in raw pixels, ``rho`` capped at three sigmas (outliers, swaps), ``sigma``
+  the detection's noise with the template's own error (``model_sigma_m`` at the keypoint's
+  depth) added.
+
+``L``, accumulated with a forgetting time, is then a log-likelihood ratio of the estimate's turn
+over its mirror: positive when the images back the estimate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["mirror_rotation", "mirror_evidence", "MirrorTest", "facing_deviation_rad"]
+
+_CAP_SIGMAS = 3.0
+
+
+def mirror_rotation(R_body2cam, centroid_cam) -> np.ndarray:
+    """The mirror orientation (3, 3) of a body at ``R_body2cam`` whose centroid is at
+    ``centroid_cam`` (3,): ``G F R``, see the module."""
+    v = np.asarray(centroid_cam, dtype=np.float64)
+    v = v / np.linalg.norm(v)
+    R = np.asarray(R_body2cam, dtype=np.float64)
+    F = 2.0 * np.outer(v, v) - np.eye(3)
+    n = F @ R[:, 2]
+    G = 2.0 * np.outer(n, n) - np.eye(3)
+    return G @ F @ R
+
+
+def mirror_evidence(body2cam, template_body, rig, left, right, sigma_px, model_sigma_m) -> float:
+    """One frame's log-likelihood ratio of the estimated turn over its mirror.
+
+    Parameters
+    ----------
+    body2cam : ndarray (4, 4)
+        The estimate.
+    template_body : ndarray (6, 3)
+        A symmetric anatomical template in the body frame, metres, scaled to the estimate.
+    rig : StereoRig
+    left, right : ndarray (6, 3)
+        The frame's detections (raw pixels, likelihood); NaN rows are not used.
+    sigma_px : ndarray (6,)
+        Each detection's noise, raw pixels.
+    model_sigma_m : ndarray (6,)
+        How far each template keypoint may be from the diver's own, metres.
+
+    Returns
+    -------
+    float
+        0 where either hypothesis puts a keypoint behind the camera or nothing is detected.
+    """
+    c = body2cam[:3, 3]
+    f_px = float(rig.left.K[0, 0])
+    errors = []
+    for R in (body2cam[:3, :3], mirror_rotation(body2cam[:3, :3], c)):
+        P = c + template_body @ R.T
+        if (P[:, 2] <= 0).any():
+            return 0.0
+        sigma2 = sigma_px**2 + (model_sigma_m * f_px / P[:, 2]) ** 2
+        e = []
+        for cam, Q, det in ((rig.left, P, left), (rig.right, P @ rig.R.T + rig.T, right)):
+            r2 = np.sum((cam.project(Q) - det[:, :2]) ** 2, axis=1)
+            e.append(np.minimum(r2, _CAP_SIGMAS**2 * sigma2) / (2.0 * sigma2))
+        errors.append(np.nan_to_num(np.concatenate(e), nan=0.0))
+    return float(np.sum(errors[1] - errors[0]))
+
+
+def facing_deviation_rad(body2cam: np.ndarray) -> float:
+    """Angle between the chest normal (body z) and the direction to the camera, radians."""
+    R, t = body2cam[:3, :3], body2cam[:3, 3]
+    to_camera = -t / max(float(np.linalg.norm(t)), 1e-12)
+    return float(np.arccos(np.clip(R[:, 2] @ to_camera, -1.0, 1.0)))
+
+
+@dataclass
+class MirrorTest:
+    """The accumulated evidence ``log_ratio`` of one track (a new track: a new test).
+
+    ``tau_s``: forgetting time; the turn is ``ambiguous`` while ``log_ratio < ambiguous_below``
+    and the body is turned more than ``min_deviation_rad`` from facing the camera (near facing,
+    the mirror is near facing too, and servoing on either is safe); ``mirrored`` once
+    ``log_ratio < flip_below``: the data back the mirror pose.
+    """
+
+    tau_s: float = 3.0
+    ambiguous_below: float = 3.0
+    flip_below: float = -6.0
+    min_deviation_rad: float = math.radians(10.0)
+    log_ratio: float = 0.0
+    last_t_s: float | None = None
+
+    def add(self, t_s: float, evidence: float) -> None:
+        if self.last_t_s is not None:
+            self.log_ratio *= math.exp(-max(t_s - self.last_t_s, 0.0) / self.tau_s)
+        self.log_ratio += evidence
+        self.last_t_s = t_s
+
+    def ambiguous(self, body2cam: np.ndarray) -> bool:
+        return self.log_ratio < self.ambiguous_below and facing_deviation_rad(body2cam) > self.min_deviation_rad
+
+    @property
+    def mirrored(self) -> bool:
+        return self.log_ratio < self.flip_below
