@@ -71,19 +71,16 @@ def mirror_evidence(body2cam, template_body, rig, left, right, sigma_px, model_s
         0 where either hypothesis puts a keypoint behind the camera or nothing is detected.
     """
     c = body2cam[:3, 3]
-    f_px = float(rig.left.K[0, 0])
-    errors = []
-    for R in (body2cam[:3, :3], mirror_rotation(body2cam[:3, :3], c)):
-        P = c + template_body @ R.T
-        if (P[:, 2] <= 0).any():
-            return 0.0
-        sigma2 = sigma_px**2 + (model_sigma_m * f_px / P[:, 2]) ** 2
-        e = []
-        for cam, Q, det in ((rig.left, P, left), (rig.right, P @ rig.R.T + rig.T, right)):
-            r2 = np.sum((cam.project(Q) - det[:, :2]) ** 2, axis=1)
-            e.append(np.minimum(r2, _CAP_SIGMAS**2 * sigma2) / (2.0 * sigma2))
-        errors.append(np.nan_to_num(np.concatenate(e), nan=0.0))
-    return float(np.sum(errors[1] - errors[0]))
+    R = body2cam[:3, :3]
+    P = np.concatenate([c + template_body @ R.T, c + template_body @ mirror_rotation(R, c).T])  # (12, 3)
+    if (P[:, 2] <= 0).any():
+        return 0.0
+    sigma2 = np.tile(sigma_px**2, 2) + (np.tile(model_sigma_m, 2) * float(rig.left.K[0, 0]) / P[:, 2]) ** 2
+    total = np.zeros(12)
+    for cam, Q, det in ((rig.left, P, left), (rig.right, P @ rig.R.T + rig.T, right)):
+        r2 = np.sum((cam.project(Q) - np.tile(det[:, :2], (2, 1))) ** 2, axis=1)
+        total += np.nan_to_num(np.minimum(r2, _CAP_SIGMAS**2 * sigma2) / (2.0 * sigma2), nan=0.0)
+    return float(total[6:].sum() - total[:6].sum())
 
 
 def facing_deviation_rad(body2cam: np.ndarray) -> float:
@@ -100,20 +97,23 @@ class MirrorTest:
     ``tau_s``: forgetting time; the turn is ``ambiguous`` while ``log_ratio < ambiguous_below``
     and the body is turned more than ``min_deviation_rad`` from facing the camera (near facing,
     the mirror is near facing too, and servoing on either is safe); ``mirrored`` once
-    ``log_ratio < flip_below``: the data back the mirror pose.
+    ``log_ratio < flip_below``: the data back the mirror pose. The ratio is held within
+    ``+-bound`` (a bounded sequential test): however long the estimate was right, a turn into the
+    mirror is seen after about ``bound - flip_below`` of contrary evidence, a second or two.
     """
 
     tau_s: float = 3.0
     ambiguous_below: float = 3.0
     flip_below: float = -6.0
     min_deviation_rad: float = math.radians(10.0)
+    bound: float = 20.0
     log_ratio: float = 0.0
     last_t_s: float | None = None
 
     def add(self, t_s: float, evidence: float) -> None:
         if self.last_t_s is not None:
             self.log_ratio *= math.exp(-max(t_s - self.last_t_s, 0.0) / self.tau_s)
-        self.log_ratio += evidence
+        self.log_ratio = min(max(self.log_ratio + evidence, -self.bound), self.bound)
         self.last_t_s = t_s
 
     def ambiguous(self, body2cam: np.ndarray) -> bool:

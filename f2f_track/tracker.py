@@ -168,6 +168,9 @@ class TrackerConfig:
         from facing, the estimate is ``orientation_ambiguous`` (and :meth:`Tracker.ibvs` holds
         the turn); below ``mirror_flip_below`` the data back the mirror and the track is
         re-initialised (``stats["mirror_flips"]``).
+    mirror_every : int
+        The mirror test scores every this many frames (it accumulates over seconds; 5 Hz at 15 Hz
+        costs a third of scoring each frame).
     """
 
     standoff_m: float = 2.0
@@ -218,6 +221,7 @@ class TrackerConfig:
     mirror_ambiguous_below: float = 3.0
     mirror_flip_below: float = -6.0
     mirror_min_deviation_rad: float = np.radians(10.0)
+    mirror_every: int = 3
 
     def __post_init__(self):
         check_standoff(self.standoff_m)
@@ -345,6 +349,7 @@ class Tracker:
         self._last_estimate: Estimate | None = None
         self._prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
         self._motion_last: tuple[gtsam.Pose3, np.ndarray] | None = None  # the last interval's
+        self._mirror_count = 0
         self._mirror = MirrorTest(cfg.mirror_tau_s, cfg.mirror_ambiguous_below, cfg.mirror_flip_below,
                                   cfg.mirror_min_deviation_rad)  # fmt: skip
 
@@ -424,7 +429,7 @@ class Tracker:
         if self._initialized:
             left, right = self._associate(frame.t_s, left, right, flags)
         pts = triangulate_checked(self.rig, left, right, cfg.pcutoff, self._max_epipolar_px)
-        self._used = (left, right)
+        self._used = (left.copy(), right.copy())
         if not self._initialized:
             return self._buffer_for_init(frame, pts)
         graph, values, stamps = gtsam.NonlinearFactorGraph(), gtsam.Values(), {}
@@ -447,14 +452,18 @@ class Tracker:
     def _mirror_check(self, t_s: float, estimate: Estimate, pts) -> Estimate:
         """Add this frame's stereo evidence for the estimated turn over its mirror, and mark the
         estimate ``orientation_ambiguous`` while it is weak."""
-        if pts is not None:
+        self._mirror_count += 1
+        if pts is not None and self._mirror_count % self.config.mirror_every == 0:
             cfg = self.config
-            template = self._template * (torso_length(estimate.shape_body) / self._template_torso_m)
+            S = estimate.shape_body
+            torso = float(np.linalg.norm(S[NECK] - 0.5 * (S[LEFT_HIP] + S[RIGHT_HIP])))
             left, right = self._used
-            sigma = cfg.sigma_px / np.maximum(np.nan_to_num(left[:, 2]), cfg.pcutoff) ** cfg.likelihood_power
-            usable = [np.where(detected_mask(d, cfg.pcutoff)[:, None], d, np.nan) for d in (left, right)]
-            evidence = mirror_evidence(estimate.body2cam, template, self.rig, usable[0], usable[1], sigma,
-                                       _TEMPLATE_SIGMA_M)  # fmt: skip
+            lik = np.nan_to_num(np.minimum(left[:, 2], right[:, 2]))
+            sigma = cfg.sigma_px / np.maximum(lik, cfg.pcutoff) ** cfg.likelihood_power
+            for det in (left, right):  # not detected: NaN, not used
+                det[det[:, 2] < cfg.pcutoff] = np.nan
+            evidence = mirror_evidence(estimate.body2cam, self._template * (torso / self._template_torso_m), self.rig,
+                                       left, right, sigma, _TEMPLATE_SIGMA_M)  # fmt: skip
             self._mirror.add(t_s, evidence)
         if not self._mirror.ambiguous(estimate.body2cam):
             return estimate
