@@ -61,7 +61,7 @@ from f2f_track.rig import StereoRig
 from f2f_track.setpoint import held_setpoint, setpoint
 from f2f_track.stereo import MAX_EPIPOLAR_RAD, triangulate_checked
 
-__all__ = ["TrackerConfig", "Tracker"]
+__all__ = ["TrackerConfig", "Tracker", "ibvs_damping"]
 
 log = logging.getLogger(__name__)
 _PAIRS = {"shoulders": (LEFT_SHOULDER, RIGHT_SHOULDER), "hips": (LEFT_HIP, RIGHT_HIP)}
@@ -154,8 +154,15 @@ class TrackerConfig:
         Keep every factor and estimate, for :meth:`Tracker.smooth` (memory grows with the log).
     ibvs_gain, ibvs_interaction, ibvs_dof : float, str, tuple of bool
         Control law of :meth:`Tracker.ibvs`: lambda (1/s), which L, actuated axes.
+    ibvs_damp_sigma_rad : float
+        :meth:`Tracker.ibvs` scales its twist by ``(this / sigma)^2`` where the orientation's
+        largest standard deviation ``sigma`` exceeds this (0: never).
     max_camera_speed_m_per_s, max_camera_rate_rad_per_s : float
         A ``camera_motion`` faster than this over its interval is refused as absurd.
+    diver_rot_accel_rad_per_s2, diver_trans_accel_m_per_s2 : float
+        Constant velocity where the camera's motion is known over both intervals: the white-noise
+        acceleration of the diver's own motion, about and along its body axes (half the
+        relative motion's, which includes a hovering robot's sway).
     diver_speed_m_per_s, diver_rate_rad_per_s : float
         Where the camera's motion is known: spread of the diver's own speed, about and along its
         body axes, per frame (a between factor from the camera's motion), so that the camera's
@@ -213,8 +220,11 @@ class TrackerConfig:
     ibvs_gain: float = 0.5
     ibvs_interaction: str = "mean"
     ibvs_dof: tuple[bool, ...] = (True, True, True, True, True, True)
+    ibvs_damp_sigma_rad: float = np.radians(10.0)
     max_camera_speed_m_per_s: float = 3.0
     max_camera_rate_rad_per_s: float = 3.0
+    diver_rot_accel_rad_per_s2: float = 0.25
+    diver_trans_accel_m_per_s2: float = 0.15
     diver_speed_m_per_s: float = 1.0
     diver_rate_rad_per_s: float = 1.0
     mirror_tau_s: float = 3.0
@@ -783,8 +793,11 @@ class Tracker:
         dts = (ta - t0, dt)
         D1 = motions[0]
         extras = [(None if D is None else D[1]) for D in (D1, D2)]
-        W = noise.twist_change_whitener(cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2,
-                                        X.AdjointMap(), *dts, *extras)  # fmt: skip
+        if D1 is not None and D2 is not None:  # the diver's own motion
+            accel = cfg.diver_rot_accel_rad_per_s2, cfg.diver_trans_accel_m_per_s2
+        else:  # the relative motion, the camera's included
+            accel = cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2
+        W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, *extras)
         poses_of = tuple(None if D is None else D[0] for D in (D1, D2))
         return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W,
                                                 poses_of)  # fmt: skip
@@ -982,13 +995,17 @@ class Tracker:
         While ``estimate.orientation_ambiguous``, the target is the body at its current
         orientation brought to the standoff (:func:`~f2f_track.setpoint.held_setpoint`): the
         robot approaches and centres, and turns toward the face-to-face pose only once the turn
-        is known (turning the mirror way would take the diver out of view)."""
+        is known (turning the mirror way would take the diver out of view). With
+        ``ibvs_damp_sigma_rad`` the whole twist is scaled by :func:`ibvs_damping` of the
+        estimate's covariance: an uncertain orientation moves the robot slowly."""
         cfg = self.config
         held = None
         if estimate.orientation_ambiguous:
             held = held_setpoint(estimate.shape_body, estimate.body2cam[:3, :3], self.rig.left, cfg.standoff_m,
                                  cfg.anchor)  # fmt: skip
-        return ibvs_command(estimate, self.rig.left, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof, held)
+        cmd = ibvs_command(estimate, self.rig.left, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof, held)
+        scale = ibvs_damping(estimate.covariance, cfg.ibvs_damp_sigma_rad)
+        return cmd if scale == 1.0 else cmd._replace(twist=cmd.twist * scale)
 
     # ---- offline ----------------------------------------------------------------------------
 
@@ -1034,6 +1051,16 @@ class Tracker:
             )
             out.append(self._estimate(t_s, status, i, flags, values.atPose3(keys.pose(i)).matrix(), lms))
         return out
+
+
+def ibvs_damping(covariance, sigma_ref_rad: float) -> float:
+    """``min(1, (sigma_ref / sigma_max)^2)``: the factor on the twist for an orientation whose
+    largest standard deviation (rotation block of ``covariance``, rotation first) is
+    ``sigma_max``; 1 without a covariance or with ``sigma_ref_rad`` 0 (no damping)."""
+    if covariance is None or sigma_ref_rad <= 0:
+        return 1.0
+    var = float(np.linalg.eigvalsh(np.asarray(covariance)[:3, :3]).max())
+    return 1.0 if var <= sigma_ref_rad**2 else sigma_ref_rad**2 / var
 
 
 def pose_adjoint(T: np.ndarray) -> np.ndarray:
