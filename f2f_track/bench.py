@@ -118,7 +118,8 @@ def bench_tracker(
         if progress is not None and j % 500 == 0:
             progress(j)
     rss_end = rss_mb()
-    floor = floor_latencies_s(min(sc.t_s.size, 3000), rate_hz, tracker.config.lag_s, np.random.default_rng(seed))
+    lag_s = tracker.config.smoother.lag_s
+    floor = floor_latencies_s(min(sc.t_s.size, 3000), rate_hz, lag_s, np.random.default_rng(seed))
     short = _long_scenario(rig, batch_s, rate_hz, sigma_px, seed + 1)
     offline = Tracker(rig, sigma_px=sigma_rig, covariance=False, keep_history=True)
     for j in range(short.t_s.size):

@@ -210,7 +210,8 @@ def _demo_images(args) -> None:
 
     def overlay(j, frame, left, right):
         est = tracker.update(frame.t_s, left, right)
-        cv2.imwrite(str(out / "overlays" / f"{j:06d}.png"), draw_overlay(frame.left, left, est, tracker.config.pcutoff))
+        drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
+        cv2.imwrite(str(out / "overlays" / f"{j:06d}.png"), drawn)
         if j % 30 == 0:
             bar("rendered", j, scenario.t_s.size)
 

@@ -145,7 +145,7 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                 counts["estimates"] += 1
                 counts[est.status] = counts.get(est.status, 0) + 1
             if overlay is not None or video is not None:
-                drawn = draw_overlay(frame.left, left, est, tracker.config.pcutoff)
+                drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
                 if overlay is not None:
                     cv2.imwrite(str(overlay / f"{j:06d}.png"), drawn)
                 if video is not None:

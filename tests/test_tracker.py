@@ -234,9 +234,9 @@ def test_ibvs_from_the_tracker(paper_rig, clean_scenario):
 )  # fmt: skip
 def test_config_is_checked(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        TrackerConfig(**kwargs)
-    with pytest.raises(TypeError):
-        TrackerConfig(lag=2.0)
+        TrackerConfig.create(**kwargs)
+    with pytest.raises(TypeError, match="lag"):
+        TrackerConfig.create(lag=2.0)
 
 
 def test_pose_adjoint_is_gtsams(rng):
