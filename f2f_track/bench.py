@@ -48,6 +48,7 @@ class TrackerBench:
     batch_frames: int
     batch_fps: float
     covariance: bool
+    camera_motion: bool = False
 
 
 def floor_latencies_s(frames: int, rate_hz: float, lag_s: float, rng: np.random.Generator) -> np.ndarray:
@@ -98,12 +99,15 @@ def bench_tracker(
     covariance: bool = True,
     seed: int = 0,
     progress=None,
+    camera_motion: bool = False,
 ) -> TrackerBench:
     """Run the tracker over a generated ``duration_s`` log and the floor over as many frames.
 
-    ``progress``, if given, is called with the number of frames done (for a progress bar).
+    ``progress``, if given, is called with the number of frames done (for a progress bar);
+    ``camera_motion``: the tracker is also given the hovering robot's motion each frame.
     """
     sc = _long_scenario(rig, duration_s, rate_hz, sigma_px, seed)
+    motions = sc.camera_motions() if camera_motion else [None] * sc.t_s.size
     sigma_rig = DetectorModel(sigma_px=sigma_px).sigma_at(rig.size[0])  # the estimators work in the rig's pixels
     tracker = Tracker(rig, sigma_px=sigma_rig, covariance=covariance)
     lat = np.empty(sc.t_s.size)
@@ -111,7 +115,7 @@ def bench_tracker(
     rss_start = None
     for j in range(sc.t_s.size):
         t0 = time.perf_counter()
-        tracker.update(sc.t_s[j], sc.left[j], sc.right[j])
+        tracker.update(sc.t_s[j], sc.left[j], sc.right[j], camera_motion=motions[j])
         lat[j] = time.perf_counter() - t0
         if j == min(300, sc.t_s.size - 1):  # after the smoother's window has filled
             rss_start = rss_mb()
@@ -134,7 +138,7 @@ def bench_tracker(
         p99_ms=float(np.percentile(warm, 99) * 1e3), floor_median_ms=float(np.median(floor[100:]) * 1e3),
         floor_p99_ms=float(np.percentile(floor[100:], 99) * 1e3), rss_start_mb=float(rss_start),
         rss_end_mb=float(rss_end), peak_rss_mb=float(peak), batch_frames=n_batch, batch_fps=float(batch_fps),
-        covariance=covariance,
+        covariance=covariance, camera_motion=camera_motion,
     )  # fmt: skip
 
 

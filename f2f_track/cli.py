@@ -248,10 +248,11 @@ def _bench(args) -> None:
     total = int(args.duration_s * args.rate_hz)
     bar = _Progress()
     r = bench_tracker(rig, args.duration_s, args.rate_hz, args.sigma_px, args.batch_s, not args.no_covariance,
-                      progress=lambda done: bar("tracker", done, total))  # fmt: skip
+                      progress=lambda done: bar("tracker", done, total), camera_motion=args.camera_motion)  # fmt: skip
     bar.end()
     print(f"tracker bench: {r.frames} frames ({r.duration_s:.0f} s at {args.rate_hz} Hz), sigma {args.sigma_px} px, "
-          f"covariance {'on' if r.covariance else 'off'}, rig {rig.size[0]}x{rig.size[1]}")  # fmt: skip
+          f"covariance {'on' if r.covariance else 'off'}, camera motion {'given' if r.camera_motion else 'not given'}, "
+          f"rig {rig.size[0]}x{rig.size[1]}")  # fmt: skip
     print(f"  update()      median {r.median_ms:7.3f} ms   p99 {r.p99_ms:7.3f} ms")
     print(f"  floor (bare)  median {r.floor_median_ms:7.3f} ms   p99 {r.floor_p99_ms:7.3f} ms")
     print(f"  ratio         median {r.median_ms / r.floor_median_ms:7.1f} x     p99 {r.p99_ms / r.floor_p99_ms:7.1f} x")
@@ -592,6 +593,8 @@ def _parser_bench_tracker(sub) -> None:
     bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
     bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
+    bt.add_argument("--camera-motion", action="store_true",
+                    help="give the tracker the hovering robot's motion every frame (camera_motion)")  # fmt: skip
     bt.set_defaults(func=_bench)
 
 

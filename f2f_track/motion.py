@@ -13,6 +13,7 @@ reason (counted by the tracker); the tracker then treats that interval as one of
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -21,6 +22,16 @@ import numpy as np
 __all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator"]
 
 _RIGID_TOL = 1e-6
+_EYE3 = np.eye(3)
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def _positive_definite(cov: np.ndarray) -> bool:
+    try:
+        np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:
+        return False
+    return True
 
 
 class CameraMotion(NamedTuple):
@@ -43,10 +54,6 @@ class MotionLimits:
     default_sigma_m: float = 0.01
 
 
-def _rotation_angle(R: np.ndarray) -> float:
-    return float(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
-
-
 def check_camera_motion(value, dt_s: float | None, limits: MotionLimits) -> tuple[CameraMotion | None, str]:
     """``(motion, "")`` for a usable camera motion, ``(None, reason)`` otherwise.
 
@@ -67,16 +74,20 @@ def check_camera_motion(value, dt_s: float | None, limits: MotionLimits) -> tupl
     if not (np.isfinite(T).all() and np.isfinite(cov).all()):
         return None, "not finite"
     R = T[:3, :3]
-    if not (np.allclose(R.T @ R, np.eye(3), atol=_RIGID_TOL) and np.linalg.det(R) > 0
-            and np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=_RIGID_TOL)):  # fmt: skip
+    (a, b, c), (d, e, f), (g, h, k) = R.tolist()
+    det = a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g)
+    orthonormal = float(np.abs(R.T @ R - _EYE3).max()) <= _RIGID_TOL
+    if det <= 0 or not orthonormal or float(np.abs(T[3] - _LAST_ROW).max()) > _RIGID_TOL:
         return None, "not a rigid transform (rotation not orthonormal, or last row not 0 0 0 1)"
-    if not np.allclose(cov, cov.T, atol=1e-12 + 1e-9 * np.abs(cov).max()) or np.linalg.eigvalsh(cov).min() <= 0:
+    if float(np.abs(cov - cov.T).max()) > 1e-12 + 1e-9 * float(np.abs(cov).max()) or not _positive_definite(cov):
         return None, "covariance not symmetric positive definite"
     if dt_s is not None:
         span = max(dt_s, 0.0) + limits.slack_s
-        dist, angle = float(np.linalg.norm(T[:3, 3])), _rotation_angle(R)
+        x, y, z = T[:3, 3].tolist()
+        dist = math.sqrt(x * x + y * y + z * z)
+        angle = math.acos(min(max((a + e + k - 1.0) / 2.0, -1.0), 1.0))
         if dist > limits.max_speed_m_per_s * span or angle > limits.max_rate_rad_per_s * span:
-            return None, (f"absurd for {dt_s:.3f} s: {dist:.3f} m and {np.degrees(angle):.1f} deg "
+            return None, (f"absurd for {dt_s:.3f} s: {dist:.3f} m and {math.degrees(angle):.1f} deg "
                           f"(limits {limits.max_speed_m_per_s} m/s, {limits.max_rate_rad_per_s} rad/s)")  # fmt: skip
     return CameraMotion(T, cov), ""
 
@@ -110,6 +121,9 @@ class MotionAccumulator:
         self.calls += 1
         if motion is None:
             self.known = False
+            return
+        if self.calls == 1:  # the interval's first: nothing to compose with
+            self.T, self.cov = motion.cam2prevcam, motion.covariance
             return
         # (A Exp(a)) (B Exp(b)) = A B Exp(Ad(B^-1) a) Exp(b): first-order covariance propagation
         Ad = _adjoint(np.linalg.inv(motion.cam2prevcam))

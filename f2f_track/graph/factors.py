@@ -83,7 +83,8 @@ def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, d
 
 
 def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float], whiten: np.ndarray,
-                             motions: tuple = (None, None)) -> gtsam.LinearContainerFactor:  # fmt: skip
+                             motions: tuple = (None, None), slow_whiten: np.ndarray | None = None
+                             ) -> gtsam.LinearContainerFactor:  # fmt: skip
     """A constant-velocity prior on three consecutive poses without velocity variables: the
     change of mean twist, :func:`second_difference_error`, linearised at ``poses`` (their current
     estimates) and held as a GTSAM ``LinearContainerFactor``, so iSAM2 evaluates it in C++
@@ -92,11 +93,19 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     point; the relative motions it sees are a frame's, small, so the first order holds.
     ``whiten`` (6, 6): ``W.T @ W`` is the residual's information matrix
     (:func:`f2f_track.graph.noise.twist_change_whitener`). ``motions``: the camera's own motion
-    over each interval, see :func:`second_difference_error`."""
+    over each interval, see :func:`second_difference_error`. ``slow_whiten`` (6, 6): also the
+    second interval's own motion ``Log(X1^-1 X2 D2^-1)`` near zero, with that information
+    (:func:`slow_motion_whitener`: the diver's motion is slow), in the same factor."""
     r, *J = second_difference_error(*poses, *dts, *motions)
     A = [whiten @ j for j in J]
     b = -(whiten @ r)
-    lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(6))
+    rows = 6
+    if slow_whiten is not None:
+        m, J1, J2 = _relative_twist(poses[1], poses[2], motions[1])
+        A = [np.vstack([A[0], np.zeros((6, 6))]), np.vstack([A[1], slow_whiten @ J1]), np.vstack([A[2], slow_whiten @ J2])]
+        b = np.concatenate([b, -(slow_whiten @ m)])
+        rows = 12
+    lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(rows))
     point = gtsam.Values()
     for k, X in zip(keys3, poses, strict=True):
         point.insert(k, X)

@@ -15,6 +15,7 @@ __all__ = [
     "stereo_px",
     "mono_px",
     "pose_random_walk",
+    "slow_motion_whitener",
     "point_random_walk",
     "diagonal",
     "isotropic",
@@ -87,6 +88,18 @@ def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.
     for extra, dt in ((extra1, dt1), (extra2, dt2)):
         if extra is not None:
             cov = cov + np.asarray(extra, dtype=np.float64) / dt**2
+    return np.linalg.inv(np.linalg.cholesky(cov))
+
+
+def slow_motion_whitener(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray, extra_cov=None
+                         ) -> np.ndarray:  # fmt: skip
+    """The whitening matrix W (6, 6) of :func:`pose_random_walk`'s covariance (body-axis sigmas
+    mapped by ``adjoint`` = ``Ad(camL2model^-1)``, plus ``extra_cov``), ``W.T @ W = cov^-1``:
+    the inverse of its Cholesky factor."""
+    cov_body = np.r_[np.full(3, rot_sigma_rad**2), np.full(3, trans_sigma_m**2)]
+    cov = (adjoint * cov_body) @ adjoint.T + np.eye(6) * 1e-12
+    if extra_cov is not None:
+        cov = cov + extra_cov
     return np.linalg.inv(np.linalg.cholesky(cov))
 
 

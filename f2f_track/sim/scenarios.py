@@ -139,6 +139,17 @@ class Scenario:
     shape_body: np.ndarray
     visible_left: np.ndarray
     visible_right: np.ndarray
+    cam2world: np.ndarray | None = None
+
+    def camera_motions(self, sigma_rad: float = 1e-3, sigma_m: float = 1e-3) -> list:
+        """Per frame the left camera's motion since the previous frame, ``(cam2prevcam,
+        covariance)`` as :meth:`f2f_track.Tracker.update` takes it (None for the first), with the
+        given spreads (rotation first)."""
+        cov = np.diag([sigma_rad**2] * 3 + [sigma_m**2] * 3)
+        out = [None]
+        for j in range(1, len(self.t_s)):
+            out.append((invert_transform(self.cam2world[j - 1]) @ self.cam2world[j], cov))
+        return out
 
     def true_setpoint_px(self, standoff_m: float, anchor: str = "centroid") -> np.ndarray:
         """The setpoint (N, 6, 2) of the true shape of each frame, raw left-image pixels."""
@@ -193,11 +204,16 @@ def _pose(spec: ScenarioSpec, t: float, phase: np.ndarray) -> np.ndarray:
     T[:3, :3] = yaw @ wobble @ T[:3, :3]
     w = 2 * np.pi / np.array([16.0, 11.0, 20.0])
     T[:3, 3] += spec.sway_m * np.array([1.0, 0.3, 0.5]) * np.sin(w * t + phase[5:8])
+    return world2cam(spec, t, phase) @ T
+
+
+def world2cam(spec: ScenarioSpec, t: float, phase: np.ndarray) -> np.ndarray:
+    """The hovering robot's yaw at ``t``: world (the camera's mean pose) into the left camera."""
     robot = np.eye(4)  # the robot yaws: the scene turns about the camera
     robot[:3, :3] = axis_rotation(
         1, spec.robot_yaw_rad * np.sin(2 * np.pi * t / spec.robot_yaw_period_s + phase[0] + phase[3])
     )
-    return robot @ T
+    return robot
 
 
 def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorModel | None = None, seed: int = 0,
@@ -212,6 +228,7 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
     n = t_s.size
     out = {k: np.empty((n, N_KEYPOINTS, 3)) for k in ("left", "right", "P_cam", "shape_body")}
     body2cam = np.empty((n, 4, 4))
+    cam2world = np.empty((n, 4, 4))
     vis_l, vis_r = np.empty((n, N_KEYPOINTS), bool), np.empty((n, N_KEYPOINTS), bool)
     width = rig.size[0]
     for j, t in enumerate(t_s):
@@ -232,6 +249,8 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
         out["left"][j, absent_l] = np.nan
         out["right"][j, absent_r] = np.nan
         out["P_cam"][j], body2cam[j] = P, T
+        cam2world[j] = invert_transform(world2cam(spec, t, phase))
         out["shape_body"][j] = transform_points(invert_transform(T), P)
     name = name if isinstance(name, str) else "custom"
-    return Scenario(name, rig, t_s, out["left"], out["right"], out["P_cam"], body2cam, out["shape_body"], vis_l, vis_r)
+    return Scenario(name, rig, t_s, out["left"], out["right"], out["P_cam"], body2cam, out["shape_body"], vis_l, vis_r,
+                    cam2world)  # fmt: skip

@@ -47,7 +47,9 @@ def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float],
     poses ``lin``. The body-axis noise is mapped into the camera pose's tangent at ``X``.
     ``motions``: the camera's own motion over the interval before ``a`` and over ``a`` to ``b``;
     where known it is taken out of the relative motion (the prior is then on the diver's motion,
-    with the diver's accelerations where both are known) and its covariance is added.
+    with the diver's accelerations where both are known) and its covariance is added; and where
+    the second interval's is known, the second-difference factor also carries
+    :func:`slow_diver_factor`'s prior (one linearised factor instead of two).
     """
     (ia, ta), (ib, tb) = a, b
     dt = tb - ta
@@ -70,7 +72,12 @@ def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float],
     extras = [None if D is None else D[1] for D in (D1, D2)]
     W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, *extras)
     poses_of = tuple(None if D is None else D[0] for D in (D1, D2))
-    return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W, poses_of)
+    slow = None
+    if D2 is not None:  # the diver's motion is slow: see slow_diver_factor, here in the same factor
+        slow = noise.slow_motion_whitener(cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt,
+                                          X.inverse().AdjointMap(), D2[1])  # fmt: skip
+    return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W, poses_of,
+                                            slow)  # fmt: skip
 
 
 def slow_diver_factor(cfg: MotionConfig, ia: int, ib: int, dt: float, X: gtsam.Pose3, motion) -> gtsam.NonlinearFactor:
@@ -95,7 +102,7 @@ def init_motion_graph(cfg: MotionConfig, poses: list[tuple[int, float]], chain: 
         lin = (chain[max(n - 2, 0)], chain[n - 1], chain[n])
         pair = (motions[n - 1] if n >= 2 else None, motions[n])
         g.add(motion_factor(cfg, poses[n - 1], poses[n], chain[n - 1], before, lin, pair))
-        if motions[n] is not None:
+        if motions[n] is not None and (before is None or cfg.motion_model == "random_walk"):
             dt = poses[n][1] - poses[n - 1][1]
             g.add(slow_diver_factor(cfg, poses[n - 1][0], poses[n][0], dt, chain[n - 1], motions[n]))
     return g

@@ -263,7 +263,7 @@ class Tracker:
         if tr.prev is not None and cfg.motion_model == "constant_velocity":
             lin = (tr.pose_before, tr.pose, X_i)
         graph.add(builders.motion_factor(cfg, tr.last, (i, t_s), tr.pose, tr.prev, lin, (tr.motion_last, D)))
-        if D is not None:
+        if D is not None and lin is None:  # else the second difference carries it
             graph.add(builders.slow_diver_factor(cfg, tr.last[0], i, t_s - tr.last[1], tr.pose, D))
         tr.prev = tr.last
         values.insert(keys.pose(i), X_i)
