@@ -102,7 +102,8 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     rows = 6
     if slow_whiten is not None:
         m, J1, J2 = _relative_twist(poses[1], poses[2], motions[1])
-        A = [np.vstack([A[0], np.zeros((6, 6))]), np.vstack([A[1], slow_whiten @ J1]), np.vstack([A[2], slow_whiten @ J2])]
+        A = [np.vstack([A[0], np.zeros((6, 6))]), np.vstack([A[1], slow_whiten @ J1]),
+             np.vstack([A[2], slow_whiten @ J2])]
         b = np.concatenate([b, -(slow_whiten @ m)])
         rows = 12
     lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(rows))
