@@ -16,7 +16,7 @@ against each frame's detections, independently of the graph, with a rigid anatom
   front of it, swing to the other side of the line of sight. At a body facing the camera the two
   coincide;
 - ``dL = sum over keypoints and views of [rho(e') - rho(e)] / (2 sigma^2)``: ``e`` the squared
-  reprojection error in raw pixels, ``rho`` capped at three sigmas (outliers, swaps), ``sigma``
+  reprojection error in rectified pixels, ``rho`` capped at three sigmas (outliers, swaps), ``sigma``
   the detection's noise with the template's own error (``model_sigma_m`` at the keypoint's
   depth) added.
 
@@ -48,7 +48,7 @@ def mirror_rotation(R_body2cam, centroid_cam) -> np.ndarray:
     return G @ F @ R
 
 
-def mirror_evidence(body2cam, template_body, rig, left, right, sigma_px, model_sigma_m) -> float:
+def mirror_evidence(body2cam, template_body, rect, uv_rect_left, uv_rect_right, sigma_px, model_sigma_m) -> float:
     """One frame's log-likelihood ratio of the estimated turn over its mirror.
 
     Parameters
@@ -57,30 +57,38 @@ def mirror_evidence(body2cam, template_body, rig, left, right, sigma_px, model_s
         The estimate.
     template_body : ndarray (6, 3)
         A symmetric anatomical template in the body frame, metres, scaled to the estimate.
-    rig : StereoRig
-    left, right : ndarray (6, 3)
-        The frame's detections (raw pixels, likelihood); NaN rows are not used.
+    rect : Rectification
+        The rig's rectification (``StereoRig.rectification``): the comparison is in rectified
+        pixels, where projection is a pinhole (no distortion to apply).
+    uv_rect_left, uv_rect_right : ndarray (6, 2)
+        The frame's detections in rectified pixels; NaN rows are not used.
     sigma_px : ndarray (6,)
-        Each detection's noise, raw pixels.
+        Each detection's noise, rectified pixels.
     model_sigma_m : ndarray (6,)
         How far each template keypoint may be from the diver's own, metres.
 
     Returns
     -------
     float
-        0 where either hypothesis puts a keypoint behind the camera or nothing is detected.
+        0 where either hypothesis puts a keypoint behind the camera.
     """
     c = body2cam[:3, 3]
     R = body2cam[:3, :3]
-    P = np.concatenate([c + template_body @ R.T, c + template_body @ mirror_rotation(R, c).T])  # (12, 3)
-    if (P[:, 2] <= 0).any():
+    P = np.concatenate([c + template_body @ R.T, c + template_body @ mirror_rotation(R, c).T]) @ rect.R1.T  # (12, 3)
+    z = P[:, 2]
+    if (z <= 0).any():
         return 0.0
-    sigma2 = np.tile(sigma_px**2, 2) + (np.tile(model_sigma_m, 2) * float(rig.left.K[0, 0]) / P[:, 2]) ** 2
-    total = np.zeros(12)
-    for cam, Q, det in ((rig.left, P, left), (rig.right, P @ rig.R.T + rig.T, right)):
-        r2 = np.sum((cam.project(Q) - np.tile(det[:, :2], (2, 1))) ** 2, axis=1)
-        total += np.nan_to_num(np.minimum(r2, _CAP_SIGMAS**2 * sigma2) / (2.0 * sigma2), nan=0.0)
-    return float(total[6:].sum() - total[:6].sum())
+    f, cx, cy = rect.P1[0, 0], rect.P1[0, 2], rect.P1[1, 2]
+    u, v = f * P[:, 0] / z + cx, f * P[:, 1] / z + cy
+    u_right = u - f * rect.baseline_m / z
+    sigma2 = np.tile(sigma_px**2, 2) + (np.tile(model_sigma_m, 2) * f / z) ** 2
+    cap = _CAP_SIGMAS**2 * sigma2
+    obs_l, obs_r = np.tile(uv_rect_left, (2, 1)), np.tile(uv_rect_right, (2, 1))
+    e = np.minimum((u - obs_l[:, 0]) ** 2 + (v - obs_l[:, 1]) ** 2, cap)
+    e = np.nan_to_num(e, nan=0.0) + np.nan_to_num(np.minimum((u_right - obs_r[:, 0]) ** 2 + (v - obs_r[:, 1]) ** 2,
+                                                             cap), nan=0.0)  # fmt: skip
+    e = e / (2.0 * sigma2)
+    return float(e[6:].sum() - e[:6].sum())
 
 
 def facing_deviation_rad(body2cam: np.ndarray) -> float:

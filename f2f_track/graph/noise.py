@@ -16,6 +16,7 @@ __all__ = [
     "mono_px",
     "pose_random_walk",
     "slow_motion_whitener",
+    "motion_whiteners",
     "point_random_walk",
     "diagonal",
     "isotropic",
@@ -89,6 +90,23 @@ def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.
         if extra is not None:
             cov = cov + np.asarray(extra, dtype=np.float64) / dt**2
     return np.linalg.inv(np.linalg.cholesky(cov))
+
+
+def motion_whiteners(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt1: float, dt2: float, extra1,
+                     extra2, slow_rot_sigma_rad: float, slow_trans_sigma_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Both whitening matrices of a second-difference factor that carries the slow-diver prior,
+    in one batched Cholesky and inverse: :func:`twist_change_whitener` with both extras and
+    :func:`slow_motion_whitener` with ``extra2``. ``adjoint`` is ``Ad(camL2model^-1)``."""
+    S = np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)] * ((dt1 + dt2) / 3.0)
+    slow = np.r_[np.full(3, slow_rot_sigma_rad**2), np.full(3, slow_trans_sigma_m**2)]
+    covs = np.empty((2, 6, 6))
+    covs[0] = (adjoint * S) @ adjoint.T + np.eye(6) * 1e-12
+    if extra1 is not None:
+        covs[0] += np.asarray(extra1) / dt1**2
+    covs[0] += np.asarray(extra2) / dt2**2
+    covs[1] = (adjoint * slow) @ adjoint.T + np.eye(6) * 1e-12 + extra2
+    W = np.linalg.inv(np.linalg.cholesky(covs))
+    return W[0], W[1]
 
 
 def slow_motion_whitener(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray, extra_cov=None

@@ -69,13 +69,13 @@ def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float],
         accel = cfg.diver_rot_accel_rad_per_s2, cfg.diver_trans_accel_m_per_s2
     else:  # the relative motion, the camera's included
         accel = cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2
-    extras = [None if D is None else D[1] for D in (D1, D2)]
-    W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, *extras)
     poses_of = tuple(None if D is None else D[0] for D in (D1, D2))
     slow = None
-    if D2 is not None:  # the diver's motion is slow: see slow_diver_factor, here in the same factor
-        slow = noise.slow_motion_whitener(cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt,
-                                          X.inverse().AdjointMap(), D2[1])  # fmt: skip
+    if D2 is None:
+        W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, None if D1 is None else D1[1], None)
+    else:  # the diver's motion is slow too: slow_diver_factor's prior, here in the same factor
+        W, slow = noise.motion_whiteners(*accel, X.inverse().AdjointMap(), *dts, None if D1 is None else D1[1], D2[1],
+                                         cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt)  # fmt: skip
     return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W, poses_of,
                                             slow)  # fmt: skip
 

@@ -445,16 +445,15 @@ class Tracker:
         cfg, tr = self.config, self.track
         tr.mirror_frames += 1
         if seen is not None and tr.mirror_frames % cfg.mirror.every == 0:
-            left, right = seen[0].copy(), seen[1].copy()
+            left, right, pts = seen
             S = estimate.shape_body
             torso = float(np.linalg.norm(S[NECK] - 0.5 * (S[LEFT_HIP] + S[RIGHT_HIP])))
             lik = np.nan_to_num(np.minimum(left[:, 2], right[:, 2]))
-            sigma = cfg.noise.sigma_px / np.maximum(lik, cfg.noise.pcutoff) ** cfg.noise.likelihood_power
-            for det in (left, right):  # not detected: NaN, not used
-                det[~(det[:, 2] >= cfg.noise.pcutoff)] = np.nan
+            nc = cfg.noise
+            sigma = nc.sigma_px * self._geo.px_scale / np.maximum(lik, nc.pcutoff) ** nc.likelihood_power
             template = self._template * (torso / self._template_torso_m)
-            tr.mirror.add(t_s, mirror_evidence(estimate.body2cam, template, self.rig, left, right, sigma,
-                                               _TEMPLATE_SIGMA_M))  # fmt: skip
+            tr.mirror.add(t_s, mirror_evidence(estimate.body2cam, template, self.rig.rectification, pts.uv_rect_left,
+                                               pts.uv_rect_right, sigma, _TEMPLATE_SIGMA_M))  # fmt: skip
         if not tr.mirror.ambiguous(estimate.body2cam):
             return estimate
         return dataclasses.replace(estimate, orientation_ambiguous=True,
@@ -470,13 +469,15 @@ class Tracker:
         body2model = body_frame(landmarks)
         R, origin = body2model[:3, :3], body2model[:3, 3]
         shape_body = (landmarks - origin) @ R  # R^T (L - origin), row-wise
-        model2cam = invert_transform(camL2model)
+        model2cam = tr.pose.inverse().matrix() if causal else invert_transform(camL2model)
         body2cam = model2cam @ body2model
         P_cam = landmarks @ model2cam[:3, :3].T + model2cam[:3, 3]
         covariance = None
         if causal and cfg.smoother.covariance:
             C = tr.smoother.marginal_covariance(keys.pose(i))
-            Ad = pose_adjoint(invert_transform(body2cam))
+            cam2body = np.eye(4)  # inv(body2cam) = inv(body2model) camL2model
+            cam2body[:3, :3], cam2body[:3, 3] = R.T, -R.T @ origin
+            Ad = pose_adjoint(cam2body @ camL2model)
             covariance = Ad @ C @ Ad.T
         sp = setpoint(shape_body, self.rig.left, cfg.ibvs.standoff_m, cfg.ibvs.anchor)
         return Estimate(
