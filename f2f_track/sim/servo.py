@@ -199,7 +199,8 @@ class ServoRun:
     rotation from facing the camera, ``in_view`` (N,) bool, ``twist`` (N, 6) the commanded camera
     twist, ``twist_perfect`` (N, 6) the perfect-perception twist at the same camera pose,
     ``status`` (N,) the method's status ("none" without an estimate), ``nearest_m`` (N,) the
-    nearest keypoint's distance to the camera.
+    nearest keypoint's distance to the camera, ``est_facing_err_deg`` (N,) the estimate's
+    orientation error, ``stats`` the method's counters (the tracker's ``stats``).
     """
 
     method: str
@@ -216,6 +217,7 @@ class ServoRun:
     nearest_m: np.ndarray
     est_facing_err_deg: np.ndarray
     rejected_motion: int = 0
+    stats: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -370,9 +372,10 @@ def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: 
         commanded_delta = veh2cam @ exp_twist(velocity, dt) @ cam2veh
         if progress is not None:
             progress(j + 1, n)
-    rejected = int(getattr(model, "stats", {}).get("camera_motion_rejected", 0)) if model is not None else 0
+    stats = dict(getattr(model, "stats", {})) if model is not None else {}
     return ServoRun(method, spec, np.arange(n) * dt, out["cam2world"], out["centroid"], pos_err, face_err, in_view,
-                    out["twist"], out["perfect"], status, nearest, est_face, rejected)  # fmt: skip
+                    out["twist"], out["perfect"], status, nearest, est_face, stats.get("camera_motion_rejected", 0),
+                    stats)  # fmt: skip
 
 
 def summarize_servo(run: ServoRun) -> ServoSummary:

@@ -1,0 +1,83 @@
+"""The mirror test: the mirror turn keeps the image and reverses the depths; the evidence backs
+the true turn over its mirror; the bounded ratio.
+
+Assumptions: left optical frame x right, y down, z forward; body frame of docs/conventions.md;
+a template in the body frame (the ANSUR II mean shape).
+"""
+
+import numpy as np
+import pytest
+
+from f2f_track.anthropometry import mean_shape
+from f2f_track.metrics import rotation_error_deg
+from f2f_track.mirror import MirrorTest, facing_deviation_rad, mirror_evidence, mirror_rotation
+from f2f_track.sim.frames import project_stereo
+from f2f_track.sim.poses import axis_rotation, canonical_body2cam
+from f2f_track.stereo import triangulate
+
+SHAPE = mean_shape()
+
+
+def _turned(pose: str, axis: int, deg: float, distance_m: float = 3.5) -> np.ndarray:
+    T = canonical_body2cam(pose, distance_m)
+    T[:3, :3] = axis_rotation(axis, np.radians(deg)) @ T[:3, :3]
+    return T
+
+
+@pytest.mark.parametrize(("axis", "deg"), [(1, 35.0), (1, -20.0), (0, 25.0)])
+def test_the_mirror_of_a_turn_is_the_opposite_turn(axis, deg):
+    T = _turned("upright_facing", axis, deg)
+    R_mirror = mirror_rotation(T[:3, :3], T[:3, 3])
+    assert np.linalg.det(R_mirror) == pytest.approx(1.0)
+    assert rotation_error_deg(R_mirror, _turned("upright_facing", axis, -deg)[:3, :3]) < 1e-6
+    facing = canonical_body2cam("upright_facing", 3.5)
+    np.testing.assert_allclose(mirror_rotation(facing[:3, :3], facing[:3, 3]), facing[:3, :3], atol=1e-12)
+
+
+def test_points_in_the_chest_plane_keep_their_image_and_swap_their_depths():
+    T = _turned("upright_facing", 1, 35.0)
+    c = T[:3, 3]
+    lateral = np.array([0.2, 0.0, 0.0])  # a point on the shoulder line, body frame
+    P, P_m = c + T[:3, :3] @ lateral, c + mirror_rotation(T[:3, :3], c) @ lateral
+    assert P[0] == pytest.approx(P_m[0]) and P[1] == pytest.approx(P_m[1])
+    assert P[2] - c[2] == pytest.approx(-(P_m[2] - c[2]))
+
+
+def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15):
+    rng = np.random.default_rng(seed)
+    P = T_truth[:3, 3] + SHAPE @ T_truth[:3, :3].T
+    left, right = project_stereo(rig, P)
+    total = 0.0
+    for _ in range(frames):
+        ln, rn = left.copy(), right.copy()
+        ln[:, :2] += rng.normal(0, sigma_px, (6, 2))
+        rn[:, :2] += rng.normal(0, sigma_px, (6, 2))
+        pts = triangulate(rig, ln, rn)
+        sigma = np.full(6, sigma_px * rig.rectification.f_px / rig.left.K[0, 0])
+        total += mirror_evidence(T_estimate, SHAPE, rig.rectification, pts.uv_rect_left, pts.uv_rect_right, sigma,
+                                 np.full(6, 0.02))  # fmt: skip
+    return total
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_second_of_10px_detections_backs_the_true_turn(paper_rig, seed):
+    T = _turned("upright_facing", 1, 35.0)
+    T_mirror = T.copy()
+    T_mirror[:3, :3] = mirror_rotation(T[:3, :3], T[:3, 3])
+    assert _evidence(paper_rig, T, T, 10.0, seed) > 6.0
+    assert _evidence(paper_rig, T, T_mirror, 10.0, seed) < -6.0
+
+
+def test_the_bounded_ratio_turns_within_a_bound_and_says_ambiguous_only_when_it_matters():
+    test = MirrorTest(tau_s=3.0, ambiguous_below=3.0, flip_below=-6.0, bound=20.0)
+    for k in range(100):
+        test.add(k * 0.1, 5.0)
+    assert test.log_ratio == 20.0
+    T = _turned("upright_facing", 1, 35.0)
+    assert not test.ambiguous(T)
+    for k in range(100, 106):
+        test.add(k * 0.1, -5.0)
+    assert test.mirrored  # 26 against after 20 for: turned within six frames
+    test = MirrorTest()
+    assert test.ambiguous(T) and not test.ambiguous(canonical_body2cam("upright_facing", 3.5))
+    assert facing_deviation_rad(T) == pytest.approx(np.radians(35.0))
