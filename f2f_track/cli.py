@@ -338,6 +338,11 @@ def _servo(args) -> None:
     from f2f_track.sim.servo import run_servo, summarize_servo
 
     rig = _load_rig(args.rig)
+    model = None
+    if args.images:
+        from f2f_track.detect import KeypointDetector
+
+        model = KeypointDetector.load(args.model)
     runs, bar = {}, _Progress()
     for method in args.servo_methods:
         for cm in args.camera_motion if method == "tracker" else ("none",):
@@ -348,10 +353,12 @@ def _servo(args) -> None:
                 _servo_spec(args, cm),
                 seed=args.seed,
                 progress=lambda d, n, name=name: bar(name[:10], d, n) if sys.stderr.isatty() else None,
+                keypoint_model=model,
             )
     bar.end()
+    source = f"rendered images through {args.model.name}" if args.images else f"detector {args.sigma_px} px at 640 px"
     print(f"servo: {args.pose}, diver {args.motion}, start {args.distance_m} m at {args.bearing_deg} deg, "
-          f"{args.duration_s:g} s at 15 Hz; detector {args.sigma_px} px at 640 px; rig {rig.size[0]}x{rig.size[1]}; "
+          f"{args.duration_s:g} s at 15 Hz; {source}; rig {rig.size[0]}x{rig.size[1]}; "
           f"seed {args.seed}; face to face: < 0.3 m and < 20 deg")  # fmt: skip
     print(_SERVO_HEADER)
     summaries = {}
@@ -450,6 +457,9 @@ def _parser_servo(sub) -> None:
     sv.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     sv.add_argument("--seed", type=int, default=1, help="random seed (diver, articulation, detector noise)")
     sv.add_argument("--out", type=Path, default=None, help="folder for servo.json and the figures")
+    sv.add_argument("--images", action="store_true",
+                    help="render both views every frame and detect with --model instead of the error model")
+    sv.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
     sv.set_defaults(func=_servo)
 
 

@@ -296,12 +296,15 @@ def _odometry(true_delta: np.ndarray, commanded: np.ndarray, spec: ServoSpec, rn
 
 
 def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: int = 0,
-              shape: np.ndarray | None = None, progress=None, **config) -> ServoRun:  # fmt: skip
+              shape: np.ndarray | None = None, progress=None, keypoint_model=None, **config) -> ServoRun:  # fmt: skip
     """Close the loop with ``method`` (one of :data:`SERVO_METHODS`) as the controller's source.
 
     The same seed gives the same diver, articulation and detector noise sequence for every
     method (each draws its detections from its own copy of the seeded stream, and the views
-    differ once the robots' paths do). ``config`` goes to the tracker.
+    differ once the robots' paths do). ``keypoint_model`` (a
+    :class:`~f2f_track.detect.KeypointDetector`): render both views of every frame
+    (:func:`f2f_track.sim.render.render_stereo`) and detect on them instead of the error model.
+    ``config`` goes to the tracker.
     """
     spec = spec or ServoSpec()
     rng = np.random.default_rng(seed)
@@ -343,10 +346,16 @@ def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: 
         if model is None:
             est = truth if in_view[j] else None
         else:
-            visible = self_occlusion(truth.body2cam, spec.detector)
-            width = rig.size[0]
-            dl = spec.detector.detect(left[:, :2], visible, det_rng, width)
-            dr = spec.detector.detect(right[:, :2], visible, det_rng, width)
+            if keypoint_model is not None:  # rendered images through a keypoint network
+                from f2f_track.sim.render import render_stereo
+
+                r = render_stereo(rig, truth.body2cam, truth.shape_body, det_rng, t_s=t)
+                dl, dr = keypoint_model.stereo(r.left, r.right)
+            else:
+                visible = self_occlusion(truth.body2cam, spec.detector)
+                width = rig.size[0]
+                dl = spec.detector.detect(left[:, :2], visible, det_rng, width)
+                dr = spec.detector.detect(right[:, :2], visible, det_rng, width)
             kwargs = {}
             if method == "tracker" and prev_cam2world is not None:
                 motion_in = _odometry(invert_transform(prev_cam2world) @ cam2world, commanded_delta, spec, odo_rng)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from f2f_track.sim.detector import DetectorModel
+from ..conftest import REPO
 from f2f_track.sim.servo import CAM2VEHICLE_FORWARD, ServoSpec, Vehicle, run_servo, summarize_servo, twist_to_vehicle
 
 
@@ -73,3 +74,13 @@ def test_a_track_started_in_the_mirrored_turn_is_found_out_and_restarted(paper_r
     assert run.stats["mirror_flips"] >= 1
     assert np.nanmedian(run.est_facing_err_deg[-30:]) < 25.0
     assert run.facing_err_deg.max() < 60.0  # the robot never swung far the wrong way (it starts 35 off)
+
+
+def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig):
+    from f2f_track.detect import KeypointDetector
+
+    model = KeypointDetector.load(REPO / "models" / "f2f_diver_small.onnx")
+    spec = ServoSpec(duration_s=2.0)
+    run = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
+    assert run.stats["stereo_factors"] > 100  # the network's keypoints reached the graph
+    assert (run.status == "tracking").sum() > 5 and np.isfinite(run.twist).all()
