@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from f2f_track.sim.detector import DetectorModel
-from ..conftest import REPO
 from f2f_track.sim.servo import CAM2VEHICLE_FORWARD, ServoSpec, Vehicle, run_servo, summarize_servo, twist_to_vehicle
+
+from ..conftest import REPO
 
 
 def test_forward_camera_twist_maps_onto_the_vehicle_axes():
