@@ -24,7 +24,7 @@ from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
 __all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "ServoRow", "bench_tracker", "bench_detector",
-           "bench_causal_bound", "bench_servo",
+           "bench_causal_bound", "bench_servo", "servo_verdicts",
            "floor_latencies_s", "rss_mb"]  # fmt: skip
 
 
@@ -296,3 +296,28 @@ def bench_servo(rigs: dict, poses, sigmas_px, motions=("hover",), methods=("perf
                             if progress is not None:
                                 progress(done)
     return rows
+
+
+def servo_verdicts(rows: list[ServoRow], methods) -> list[dict]:
+    """Per ``(method, camera_motion)`` of ``methods``, against the perfect-perception row of the
+    same rig, pose, motion and noise: runs converged where the reference converged, runs whose
+    face-to-face fraction is within 10 % of the reference's, runs with more frames out of view
+    than the reference plus 2 % of the frames, and the closest approach (m)."""
+    perfect = {(r.rig, r.pose, r.motion, r.sigma_px): r.summary for r in rows if r.summary.method == "perfect"}
+    out = []
+    for method, cm in methods:
+        mine = [r for r in rows if r.summary.method == method and r.camera_motion == cm]
+        if not mine:
+            continue
+        ref = [perfect[(r.rig, r.pose, r.motion, r.sigma_px)] for r in mine]
+        out.append({
+            "method": method, "camera_motion": cm, "runs": len(mine),
+            "reference_converged": sum(p.converged for p in ref),
+            "converged": sum(r.summary.converged and p.converged for r, p in zip(mine, ref, strict=True)),
+            "within_10pct": sum(p.face_frac_second_half - r.summary.face_frac_second_half
+                                <= 0.1 * p.face_frac_second_half for r, p in zip(mine, ref, strict=True)),
+            "more_out_of_view": sum(r.summary.out_of_view_frames > p.out_of_view_frames + 0.02 * r.summary.frames
+                                    for r, p in zip(mine, ref, strict=True)),
+            "min_distance_m": min(r.summary.min_distance_m for r in mine),
+        })  # fmt: skip
+    return out

@@ -404,15 +404,16 @@ def _bench_servo(args) -> None:
     for r in rows:
         print(f"{r.rig:40} {r.pose:16} {r.motion:8} {r.sigma_px:5.0f} " + _servo_line(r.summary.method, r.camera_motion,
                                                                                       r.summary))  # fmt: skip
-    perfect = {(r.rig, r.pose, r.motion, r.sigma_px): r.summary for r in rows if r.summary.method == "perfect"}
-    print("\nconverged (face to face >= 90 % of the second half) where the perfect-perception controller converged:")
-    for method, cm in [("tracker", c) for c in args.camera_motion] + [("kalman", "none"), ("per-frame", "none")]:
-        mine = [r for r in rows if r.summary.method == method and r.camera_motion == cm]
-        ref = [r for r in mine if perfect[(r.rig, r.pose, r.motion, r.sigma_px)].converged]
-        ok = sum(r.summary.converged for r in ref)
-        print(
-            f"  {method:10} camera motion {cm:9}: {ok} of {len(ref)} (perfect converged in {len(ref)} of {len(mine)})"
-        )
+    print("\nagainst the perfect-perception run of the same rig, pose, motion and noise: converged (face to face")
+    print(">= 90 % of the second half) where it converged; face-to-face fraction within 10 % of its; frames out of")
+    print("view beyond its own + 2 % of the frames; the closest approach")
+    from f2f_track.bench import servo_verdicts
+
+    for v in servo_verdicts(rows, [("tracker", c) for c in args.camera_motion] + [("kalman", "none"),
+                                                                                  ("per-frame", "none")]):  # fmt: skip
+        print(f"  {v['method']:10} camera motion {v['camera_motion']:9}: converged {v['converged']} of "
+              f"{v['reference_converged']}, within 10 % {v['within_10pct']} of {v['runs']}, more out of view "
+              f"{v['more_out_of_view']}, closest {v['min_distance_m']:.2f} m")  # fmt: skip
     if args.json is not None:
         args.json.write_text(
             json.dumps(

@@ -233,6 +233,7 @@ class ServoSummary:
     twist_err_lin_m_per_s: float
     twist_err_ang_rad_per_s: float
     converged: bool
+    frames: int = 0
 
 
 def _diver_points(shape: np.ndarray, spec: ServoSpec, motion: DiverMotion, t: float, phase: np.ndarray):
@@ -398,5 +399,5 @@ def summarize_servo(run: ServoRun) -> ServoSummary:
         run.method, frac2, float(face.mean()), float(run.t_s[first[0]]) if first.size else float("nan"),
         float(np.nanmin(run.nearest_m)), int((~run.in_view).sum()), float(run.pos_err_m[-1]),
         float(run.facing_err_deg[-1]), float(np.sqrt(np.mean(np.sum(d[:, :3] ** 2, axis=1)))),
-        float(np.sqrt(np.mean(np.sum(d[:, 3:] ** 2, axis=1)))), frac2 >= 0.9,
+        float(np.sqrt(np.mean(np.sum(d[:, 3:] ** 2, axis=1)))), frac2 >= 0.9, int(run.t_s.size),
     )  # fmt: skip

@@ -85,3 +85,17 @@ def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig
     run = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
     assert run.stats["stereo_factors"] > 100  # the network's keypoints reached the graph
     assert (run.status == "tracking").sum() > 5 and np.isfinite(run.twist).all()
+
+
+def test_servo_verdicts_compare_each_run_with_its_perfect_perception_run():
+    from f2f_track.bench import ServoRow, servo_verdicts
+    from f2f_track.sim.servo import ServoSummary
+
+    def row(method, frac, oov, cm="none"):
+        s = ServoSummary(method, frac, frac, 5.0, 1.9, oov, 0.1, 5.0, 0.1, 0.1, frac >= 0.9, 600)
+        return ServoRow("rig", "upright_facing", "hover", 10.0, cm, s)
+
+    rows = [row("perfect", 1.0, 0), row("tracker", 0.95, 5), row("tracker", 0.85, 20, "odometry")]
+    none, odo = servo_verdicts(rows, [("tracker", "none"), ("tracker", "odometry")])
+    assert (none["converged"], none["within_10pct"], none["more_out_of_view"]) == (1, 1, 0)
+    assert (odo["converged"], odo["within_10pct"], odo["more_out_of_view"]) == (0, 0, 1)  # 20 > 0 + 12 frames
