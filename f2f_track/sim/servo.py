@@ -159,8 +159,8 @@ class ServoSpec:
     robot, looking at the diver, sees it ``bearing_rad`` off its canonical pose (35 degrees: the
     robot is off to the diver's side). ``camera_motion``: what the tracker is told of the camera's
     motion between frames, ``"none"``, ``"odometry"`` (the true motion with
-    ``odometry_noise_frac`` relative error per axis) or ``"commanded"`` (the integrated command,
-    blind to the current and velocity noise).
+    ``odometry_noise_frac`` relative error per axis) or ``"commanded"`` (the speed-limited command
+    integrated over the interval, blind to the acceleration limits, velocity noise and current).
     """
 
     pose: str = "upright_facing"
@@ -379,7 +379,9 @@ def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: 
         prev_cam2world = cam2world
         veh2world = veh2world @ exp_twist(achieved, dt)
         veh2world[:3, 3] += np.asarray(veh.current_m_per_s) * dt
-        commanded_delta = veh2cam @ exp_twist(velocity, dt) @ cam2veh
+        # what the controller asked for over this interval (speed-limited), blind to the vehicle's
+        # acceleration limits, velocity noise and the current
+        commanded_delta = veh2cam @ exp_twist(target, dt) @ cam2veh
         if progress is not None:
             progress(j + 1, n)
     stats = dict(getattr(model, "stats", {})) if model is not None else {}

@@ -26,15 +26,19 @@ def ibvs_damping(covariance, sigma_ref_rad: float) -> float:
 def tracker_ibvs(estimate: Estimate, camera: Camera, cfg: IBVSConfig) -> IBVSCommand:
     """IBVS error, interaction matrix and camera twist of an estimate.
 
-    While ``estimate.orientation_ambiguous`` the target is the body at its current orientation
-    brought to the standoff (:func:`~f2f_track.setpoint.held_setpoint`): the robot approaches
-    and centres, and turns toward the face-to-face pose only once the turn is known (turning the
-    mirror way would take the diver out of view). The twist is scaled by :func:`ibvs_damping` of
-    the estimate's covariance: an uncertain orientation moves the robot slowly.
+    Two commands: toward the face-to-face setpoint (the estimate's), and toward the body at its
+    current orientation brought to the standoff (:func:`~f2f_track.setpoint.held_setpoint`:
+    approach and centre, no turn). The twist is ``held + alpha (face_to_face - held)``: alpha is
+    0 while ``estimate.orientation_ambiguous`` (turning the mirror way would take the diver out
+    of view) and :func:`ibvs_damping` of the covariance otherwise, so an uncertain orientation
+    turns the robot slowly while it still keeps its distance and keeps the diver centred (a
+    drifting diver is followed at the full gain). The error and interaction matrix returned are
+    the face-to-face command's.
     """
-    held = None
-    if estimate.orientation_ambiguous:
-        held = held_setpoint(estimate.shape_body, estimate.body2cam[:3, :3], camera, cfg.standoff_m, cfg.anchor)
-    cmd = ibvs_command(estimate, camera, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof, held)
-    scale = ibvs_damping(estimate.covariance, cfg.ibvs_damp_sigma_rad)
-    return cmd if scale == 1.0 else cmd._replace(twist=cmd.twist * scale)
+    cmd = ibvs_command(estimate, camera, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof)
+    alpha = 0.0 if estimate.orientation_ambiguous else ibvs_damping(estimate.covariance, cfg.ibvs_damp_sigma_rad)
+    if alpha == 1.0:
+        return cmd
+    held = held_setpoint(estimate.shape_body, estimate.body2cam[:3, :3], camera, cfg.standoff_m, cfg.anchor)
+    hold = ibvs_command(estimate, camera, cfg.ibvs_gain, cfg.ibvs_interaction, cfg.ibvs_dof, held).twist
+    return cmd._replace(twist=hold + alpha * (cmd.twist - hold))
