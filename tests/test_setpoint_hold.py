@@ -44,7 +44,7 @@ def test_an_ambiguous_turn_is_held_the_robot_only_approaches(paper_rig):
     assert abs(held[0]) < 0.05 * abs(turn[0]) and abs(held[4]) < 0.05 * abs(turn[4])
 
 
-def test_an_uncertain_orientation_slows_the_twist(paper_rig):
+def test_an_uncertain_orientation_slows_the_turn_not_the_approach(paper_rig):
     sd = np.radians(20.0)
     cov = np.diag([sd**2, (sd / 2) ** 2, 0.01, 1e-4, 1e-4, 1e-4])
     assert ibvs_damping(cov, np.radians(10.0)) == pytest.approx(0.25)
@@ -52,4 +52,6 @@ def test_an_uncertain_orientation_slows_the_twist(paper_rig):
     cfg = IBVSConfig()
     sure = tracker_ibvs(_estimate(paper_rig, 3.5, 35.0, covariance=cov * 0.01), paper_rig.left, cfg).twist
     unsure = tracker_ibvs(_estimate(paper_rig, 3.5, 35.0, covariance=cov), paper_rig.left, cfg).twist
-    np.testing.assert_allclose(unsure, 0.25 * sure, atol=1e-12)
+    held = tracker_ibvs(_estimate(paper_rig, 3.5, 35.0, ambiguous=True), paper_rig.left, cfg).twist
+    np.testing.assert_allclose(unsure, held + 0.25 * (sure - held), atol=1e-12)
+    assert unsure[2] > 0.9 * sure[2]  # the approach keeps (nearly) its speed

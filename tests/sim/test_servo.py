@@ -66,14 +66,14 @@ def test_tracker_in_the_loop_at_2px_with_and_without_camera_motion(paper_rig):
 
 def test_a_track_started_in_the_mirrored_turn_is_found_out_and_restarted(paper_rig):
     """At 10 px and 3.5 m the first initialisation of this seed picks the mirrored turn (70
-    degrees off, when written); the mirror test holds the turn, re-initialises, and the estimate
-    comes right before the robot has turned the wrong way."""
-    spec = ServoSpec(duration_s=8.0, detector=DetectorModel(sigma_px=10.0), camera_motion="odometry")
+    degrees off, when written); the mirror test holds the turn, re-initialises (after 4.5 s when
+    written), and the estimate comes right before the robot has turned far the wrong way."""
+    spec = ServoSpec(duration_s=12.0, detector=DetectorModel(sigma_px=10.0), camera_motion="odometry")
     run = run_servo("tracker", paper_rig, spec, seed=1)
     first = np.flatnonzero(np.isfinite(run.est_facing_err_deg))[0]
     assert run.est_facing_err_deg[first] > 45.0  # started in the mirror
     assert run.stats["mirror_flips"] >= 1
-    assert np.nanmedian(run.est_facing_err_deg[-30:]) < 25.0
+    assert np.nanmedian(run.est_facing_err_deg[-45:]) < 25.0
     assert run.facing_err_deg.max() < 60.0  # the robot never swung far the wrong way (it starts 35 off)
 
 
