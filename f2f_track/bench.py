@@ -24,7 +24,7 @@ from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
 __all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "ServoRow", "bench_tracker", "bench_detector",
-           "bench_causal_bound", "bench_servo", "servo_verdicts",
+           "bench_causal_bound", "bench_servo", "servo_verdicts", "bench_mocap", "MocapRow",
            "floor_latencies_s", "rss_mb"]  # fmt: skip
 
 
@@ -321,3 +321,56 @@ def servo_verdicts(rows: list[ServoRow], methods) -> list[dict]:
             "min_distance_m": min(r.summary.min_distance_m for r in mine),
         })  # fmt: skip
     return out
+
+
+@dataclass(frozen=True)
+class MocapRow:
+    """One motion-capture take in one pose at one noise level: every method's summary (against
+    the instantaneous true setpoint), the take's rigid floor (median over the frames after the
+    first second) and the tracker's learned shape against the take's mean shape (relative errors
+    of shoulder width, hip width and torso length, at the last estimate)."""
+
+    take: str
+    pose: str
+    sigma_px: float
+    summaries: tuple
+    floor_median_px: float
+    shape_rel_err: dict
+
+
+def _widths(S: np.ndarray) -> np.ndarray:
+    """Shoulder width, hip width and torso length (3,) of a shape (6, 3), metres."""
+    from f2f_track.anthropometry import torso_length
+
+    return np.array([np.linalg.norm(S[2] - S[3]), np.linalg.norm(S[4] - S[5]), torso_length(S)])
+
+
+def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",
+                                              "prone_facing"), sigmas_px=(2.0, 10.0), seed: int = 1,
+                standoff_m: float = 2.0, duration_s: float = 30.0) -> list[MocapRow]:  # fmt: skip
+    """Every take (BVH paths) x pose x noise level through :func:`f2f_track.sim.mocap.mocap_scenario`."""
+    from f2f_track.evaluation import METHODS, rigid_floor_errors, run_method, summarize
+    from f2f_track.io.bvh import read_bvh
+    from f2f_track.sim.mocap import take_keypoints
+
+    rows = []
+    for path in takes:
+        take = take_keypoints(read_bvh(path))
+        for pose in poses:
+            for sigma in sigmas_px:
+                from f2f_track.sim.mocap import mocap_scenario
+
+                detector = DetectorModel(sigma_px=sigma)
+                sc = mocap_scenario(take, rig, pose, detector, seed, duration_s)
+                sigma_rig = detector.sigma_at(rig.size[0])
+                runs = {m: run_method(m, sc, standoff_m, sigma_rig, keep_estimates=(m == "tracker")) for m in METHODS}
+                after = sc.t_s >= 1.0
+                floor = rigid_floor_errors(sc.shape_body, sc.true_setpoint_px(standoff_m), rig.left, standoff_m)
+                last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
+                truth = _widths(sc.shape_body.mean(axis=0))
+                rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
+                rows.append(MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
+                                     float(np.median(floor[after])),
+                                     dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(),
+                                              strict=True))))  # fmt: skip
+    return rows

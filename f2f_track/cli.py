@@ -68,6 +68,10 @@ def _print_replay(report) -> None:
             b = report.summaries["tracker (batch)"]
             line += f"; tracker causal / batch: median {t.err_median_px / b.err_median_px:.2f}"
         print(line)
+    if np.isfinite(report.floor_median_px) and "tracker" in report.summaries:
+        t = report.summaries["tracker"]
+        print(f"rigid floor (the setpoint of the log's mean body-frame shape against each frame's): median "
+              f"{report.floor_median_px:.1f} px; tracker / floor {t.err_median_px / report.floor_median_px:.2f}")
 
 
 def _replay_one(log, rig, args, out_dir) -> None:
@@ -121,6 +125,18 @@ def _simulate(args) -> None:
 
     rig = _load_rig(args.rig)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.bvh is not None:
+        from f2f_track.sim.mocap import mocap_scenario
+
+        for pose in args.pose:
+            sc = mocap_scenario(args.bvh, rig, pose, DetectorModel(sigma_px=args.sigma_px), args.seed,
+                                args.duration_s or 30.0, args.rate_hz, args.distance_m)  # fmt: skip
+            path = args.out / f"{args.bvh.stem}_{pose}.jsonl"
+            write_log(path, sc.to_log({"sigma_px": args.sigma_px, "seed": args.seed, "rate_hz": args.rate_hz,
+                                       "bvh": str(args.bvh), "pose": pose}))  # fmt: skip
+            print(f"wrote {path}: {sc.t_s.size} frames, {sc.t_s[-1]:.1f} s, {args.bvh.name} as {pose}, "
+                  f"sigma {args.sigma_px} px, seed {args.seed}")  # fmt: skip
+        return
     for name in args.scenarios or list(SCENARIOS):
         spec = SCENARIOS[name]
         spec = dataclasses.replace(spec, duration_s=args.duration_s or spec.duration_s, rate_hz=args.rate_hz)
@@ -261,10 +277,33 @@ def _bench(args) -> None:
     print(f"  batch smooth  {r.batch_frames} frames at {r.batch_fps:.0f} frames/s")
 
 
+def _bench_mocap(args, rig) -> None:
+    from f2f_track.bench import bench_mocap
+
+    print(f"accuracy bench on motion capture: rig {rig.size[0]}x{rig.size[1]} px, standoff {args.standoff_m} m, "
+          f"seed {args.seed}, {args.duration_s:g} s per run; 4% outliers, 2% swaps, 3% dropouts, "
+          "self-occlusion")  # fmt: skip
+    print("summed setpoint error (px) against the instantaneous truth, median after the first second; floor: the")
+    print("take's rigid floor (its mean body-frame shape); shape: the tracker's learned shoulder / hip width and torso")
+    print("length against the take's mean, relative error")
+    print(f"{'take':34} {'pose':16} {'sigma':>5} {'tracker':>8} {'floor':>7} {'trk/floor':>9} {'per-frame':>10} "
+          f"{'pf/trk':>7} {'kalman':>8} {'avail':>7} {'shoulders':>9} {'hips':>6} {'torso':>6}")  # fmt: skip
+    for r in bench_mocap(rig, args.bvh, args.poses, args.sigma_px, args.seed, args.standoff_m, args.duration_s):
+        t, k, pf = r.summaries
+        e = r.shape_rel_err
+        print(f"{r.take:34} {r.pose:16} {r.sigma_px:5.0f} {t.err_median_px:8.1f} {r.floor_median_px:7.1f} "
+              f"{t.err_median_px / r.floor_median_px:9.2f} {pf.err_median_px:10.1f} "
+              f"{pf.err_median_px / t.err_median_px:7.1f} {k.err_median_px:8.1f} {t.availability:7.1%} "
+              f"{e['shoulder_width']:+9.1%} {e['hip_width']:+6.1%} {e['torso_length']:+6.1%}")  # fmt: skip
+
+
 def _bench_accuracy(args) -> None:
     from f2f_track.bench import bench_accuracy
 
     rig = _load_rig(args.rig)
+    if args.bvh:
+        _bench_mocap(args, rig)
+        return
     print(f"accuracy bench: rig {rig.size[0]}x{rig.size[1]} px, standoff {args.standoff_m} m, seed {args.seed}; "
           "4% outliers, 2% swaps, 3% dropouts, self-occlusion; frames after the first second")  # fmt: skip
     print("summed setpoint error (px): median, std; rot/pos: median body-frame errors (deg, m)")
@@ -565,6 +604,9 @@ def _parser_simulate(sub) -> None:
     sim.add_argument("--duration-s", type=float, help="length, seconds (default: the scenario's)")
     sim.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
     sim.add_argument("--seed", type=int, default=0, help="random seed")
+    sim.add_argument("--bvh", type=Path, help="a motion-capture take (BVH) as the diver instead of the scenarios")
+    sim.add_argument("--pose", nargs="+", default=["upright_facing"], help="with --bvh: the diver pose(s)")
+    sim.add_argument("--distance-m", type=float, default=2.5, help="with --bvh: distance to the diver, metres")
     sim.set_defaults(func=_simulate)
 
 
@@ -629,6 +671,10 @@ def _parser_bench_accuracy(sub) -> None:
         help="detector noise levels, pixels at 640 px width (the estimators are told them in the rig's pixels)",
     )
     ba.add_argument("--seed", type=int, default=1, help="scenario seed")
+    ba.add_argument("--bvh", type=Path, nargs="+", help="motion-capture takes (BVH): run these in --poses instead")
+    ba.add_argument("--poses", nargs="+", default=["upright_facing", "upright_away", "inverted_facing", "side_on",
+                                                    "prone_facing"], help="with --bvh: the diver poses")  # fmt: skip
+    ba.add_argument("--duration-s", type=float, default=30.0, help="with --bvh: seconds per run")
     ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
     ba.add_argument(
         "--causal-bound",

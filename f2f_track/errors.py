@@ -7,7 +7,7 @@ line and exit code 1; anything else keeps its traceback.
 from __future__ import annotations
 
 __all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError",
-           "ImageError"]  # fmt: skip
+           "ImageError", "MotionCaptureError"]  # fmt: skip
 
 
 class F2FError(Exception):
@@ -54,3 +54,8 @@ class DetectorError(F2FError, ValueError):
 
 class ImageError(F2FError):
     """An image or video cannot be read, or does not fit the rig; the message names the file."""
+
+
+class MotionCaptureError(F2FError, ValueError):
+    """A motion-capture take (BVH) or its joint map is malformed; the message names the file and
+    the line or joint."""

@@ -21,7 +21,8 @@ from f2f_track.rig import StereoRig
 from f2f_track.sim.scenarios import Scenario
 from f2f_track.tracker import Tracker
 
-__all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize"]
+__all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize",
+           "rigid_floor_errors"]
 
 log = logging.getLogger(__name__)
 
@@ -189,3 +190,18 @@ def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
         float(np.median(m.latency_s) * 1e3), float(np.percentile(m.latency_s, 99) * 1e3),
         m.rejected, float(m.latency_s.size / m.latency_s.sum()) if m.latency_s.size else float("nan"),
     )  # fmt: skip
+
+
+def rigid_floor_errors(shape_body, truth_px, camera, standoff_m: float = 2.0, anchor: str = "centroid") -> np.ndarray:
+    """The summed setpoint error (N,) of the best fixed shape: the setpoint of the mean body-frame
+    shape of ``shape_body`` (N, 6, 3) against each frame's true setpoint ``truth_px`` (N, 6, 2).
+
+    A method that learns one shape for a diver whose body moves (articulation, a head that turns)
+    cannot beat this floor on average; how far above it a method sits is its own share of the
+    error.
+    """
+    from f2f_track.setpoint import setpoint
+
+    mean_px = setpoint(np.asarray(shape_body, dtype=np.float64).mean(axis=0), camera, standoff_m, anchor).px
+    truth_px = np.asarray(truth_px, dtype=np.float64)
+    return np.array([summed_setpoint_error_px(mean_px, t) for t in truth_px])

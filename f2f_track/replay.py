@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from f2f_track.errors import LogFormatError
-from f2f_track.evaluation import METHODS, FrameMetrics, Summary, evaluate, summarize
+from f2f_track.evaluation import METHODS, FrameMetrics, Summary, evaluate, rigid_floor_errors, summarize
 from f2f_track.io.log import Log
 from f2f_track.io.tum import write_tum
 from f2f_track.keypoints import KEYPOINTS
@@ -38,12 +38,14 @@ class ReplayReport:
     metrics: dict[str, FrameMetrics]
     summaries: dict[str, Summary]
     reference_px: np.ndarray | None = None
+    floor_median_px: float = float("nan")  # the log's rigid floor (ground truth only), after settle_s
 
     def to_json(self) -> dict:
         """Summaries and per-frame series as plain JSON types (NaN as null)."""
         clean = lambda a: [None if not np.isfinite(x) else round(float(x), 6) for x in a]  # noqa: E731
         out = {"source": self.source, "frames": self.frames, "duration_s": self.duration_s, "against": self.against,
                "standoff_m": self.standoff_m, "sigma_px": self.sigma_px, "settle_s": self.settle_s,
+               "rigid_floor_median_px": None if not np.isfinite(self.floor_median_px) else self.floor_median_px,
                "metric": "summed setpoint error: sum over the six keypoints of the pixel distance to the true "
                          "setpoint (raw left-image pixels)", "methods": {}}  # fmt: skip
         for name, s in self.summaries.items():
@@ -119,8 +121,12 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
         metrics[method], summaries[method] = m, summarize(m, settle_s)
         if m.batch is not None:
             metrics[m.batch.method], summaries[m.batch.method] = m.batch, summarize(m.batch, settle_s)
+    floor = float("nan")
+    if log.has_truth and log.shape_body is not None:
+        e = rigid_floor_errors(log.shape_body, truth, rig.left, standoff_m)[log.t_s - log.t_s[0] >= settle_s]
+        floor = float(np.median(e)) if e.size else floor
     return ReplayReport(log.source or "log", len(log), float(log.t_s[-1] - log.t_s[0]), against, standoff_m, sigma_px,
-                        settle_s, metrics, summaries, None if log.has_truth else truth)  # fmt: skip
+                        settle_s, metrics, summaries, None if log.has_truth else truth, floor)  # fmt: skip
 
 
 def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots: bool = True) -> list[Path]:

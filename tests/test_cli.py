@@ -127,3 +127,22 @@ def test_rig_may_be_a_ros_camera_info_pair(paper_rig, tmp_path):
     np.testing.assert_allclose(rig.left.K, paper_rig.left.K)
     with pytest.raises(SystemExit):
         main(["simulate", "station_keeping", "--rig", str(left), str(right), str(right), "--out", str(tmp_path)])
+
+
+def test_simulate_a_motion_capture_take_and_replay_it_against_both_truths(tmp_path, capsys):
+    from .io.test_bvh import TINY
+    from .io.test_bvh import _rows as bvh_rows
+
+    take = tmp_path / "still.bvh"
+    take.write_text(TINY + bvh_rows((1, 5, 0.0), (2, 6 + 3 * 5, 0.0)))
+    assert main(["simulate", "--bvh", str(take), "--pose", "side_on", "--duration-s", "3", "--sigma-px", "2",
+                 "--out", str(tmp_path)]) == 0  # fmt: skip
+    log = read_log(tmp_path / "still_side_on.jsonl")
+    assert log.has_truth and log.meta["pose"] == "side_on" and log.meta["bvh"] == str(take)
+    assert main(["replay", str(tmp_path / "still_side_on.jsonl"), "--out", str(tmp_path / "r")]) == 0
+    out = capsys.readouterr().out
+    assert "rigid floor" in out
+    floor = json.loads((tmp_path / "r" / "metrics.json").read_text())["rigid_floor_median_px"]
+    assert floor == pytest.approx(0.0, abs=1e-6)  # a still take: its one shape is the floor
+    assert main(["simulate", "--bvh", str(tmp_path / "nosuch.bvh"), "--out", str(tmp_path)]) == 1
+    assert "nosuch.bvh" in capsys.readouterr().err

@@ -25,7 +25,7 @@ from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 
 __all__ = ["Scenario", "ScenarioSpec", "SCENARIOS", "Hide", "BoxOccluder", "make_scenario", "sample_shape",
-           "articulate"]
+           "articulate", "scenario_from_points"]
 
 
 @dataclass(frozen=True)
@@ -225,19 +225,31 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
     shape = sample_shape(rng) if shape is None else np.asarray(shape, dtype=np.float64)
     phase = rng.uniform(0, 2 * np.pi, 8)
     t_s = _timestamps(spec, rng)
+    P_cam = [transform_points(_pose(spec, t, phase), articulate(shape, t, spec.nod_rad, spec.twist_rad, phase))
+             for t in t_s]  # fmt: skip
+    cam2world = np.stack([invert_transform(world2cam(spec, t, phase)) for t in t_s])
+    name = name if isinstance(name, str) else "custom"
+    return scenario_from_points(name, rig, t_s, np.array(P_cam), detector, rng, spec.occluders, cam2world)
+
+
+def scenario_from_points(name: str, rig: StereoRig, t_s: np.ndarray, P_cam: np.ndarray, detector: DetectorModel,
+                         rng: np.random.Generator, occluders=(), cam2world: np.ndarray | None = None
+                         ) -> Scenario:  # fmt: skip
+    """A :class:`Scenario` from true keypoints ``P_cam`` (N, 6, 3) in the left camera frame at
+    times ``t_s`` (N,): each frame's self-occlusion and ``occluders``, then ``detector``'s
+    detections in both views, and the ground truth (published body frame and shape)."""
     n = t_s.size
-    out = {k: np.empty((n, N_KEYPOINTS, 3)) for k in ("left", "right", "P_cam", "shape_body")}
+    out = {k: np.empty((n, N_KEYPOINTS, 3)) for k in ("left", "right", "shape_body")}
     body2cam = np.empty((n, 4, 4))
-    cam2world = np.empty((n, 4, 4))
     vis_l, vis_r = np.empty((n, N_KEYPOINTS), bool), np.empty((n, N_KEYPOINTS), bool)
     width = rig.size[0]
     for j, t in enumerate(t_s):
-        P = transform_points(_pose(spec, t, phase), articulate(shape, t, spec.nod_rad, spec.twist_rad, phase))
+        P = P_cam[j]
         T = body_frame(P)
         uv_l, uv_r = (d[:, :2] for d in project_stereo(rig, P))
         vis_l[j] = vis_r[j] = self_occlusion(T, detector)  # the baseline is small: the same occlusions
         absent_l, absent_r = np.zeros(N_KEYPOINTS, bool), np.zeros(N_KEYPOINTS, bool)
-        for occluder in spec.occluders:
+        for occluder in occluders:
             hidden_l, hidden_r = occluder.hidden(t, P, rig)
             vis_l[j] &= ~hidden_l
             vis_r[j] &= ~hidden_r
@@ -248,9 +260,7 @@ def make_scenario(name: str | ScenarioSpec, rig: StereoRig, detector: DetectorMo
         out["right"][j] = detector.detect(uv_r, vis_r[j], rng, width)
         out["left"][j, absent_l] = np.nan
         out["right"][j, absent_r] = np.nan
-        out["P_cam"][j], body2cam[j] = P, T
-        cam2world[j] = invert_transform(world2cam(spec, t, phase))
+        body2cam[j] = T
         out["shape_body"][j] = transform_points(invert_transform(T), P)
-    name = name if isinstance(name, str) else "custom"
-    return Scenario(name, rig, t_s, out["left"], out["right"], out["P_cam"], body2cam, out["shape_body"], vis_l, vis_r,
-                    cam2world)  # fmt: skip
+    return Scenario(name, rig, t_s, out["left"], out["right"], np.asarray(P_cam), body2cam, out["shape_body"], vis_l,
+                    vis_r, cam2world)  # fmt: skip
