@@ -76,10 +76,16 @@ def second_difference_error(X0: gtsam.Pose3, X1: gtsam.Pose3, X2: gtsam.Pose3, d
     the body's mean twist between two consecutive intervals, rotation first) and its Jacobians
     wrt X0, X1, X2. ``D1``, ``D2``: the camera's own motion over each interval (cam2prevcam;
     None: not known, the camera's motion is then part of the relative motion)."""
+    return _second_difference(X0, X1, X2, dt1, dt2, D1, D2)[:4]
+
+
+def _second_difference(X0, X1, X2, dt1, dt2, D1, D2):
+    """:func:`second_difference_error` and the second interval's relative twist with its
+    Jacobians wrt X1 and X2 (shared with the slow-motion rows)."""
     a, Ja0, Ja1 = _relative_twist(X0, X1, D1)
     b, Jb1, Jb2 = _relative_twist(X1, X2, D2)
     r = b / dt2 - a / dt1
-    return r, -Ja0 / dt1, Jb1 / dt2 - Ja1 / dt1, Jb2 / dt2
+    return r, -Ja0 / dt1, Jb1 / dt2 - Ja1 / dt1, Jb2 / dt2, b, Jb1, Jb2
 
 
 def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tuple[float, float], whiten: np.ndarray,
@@ -96,12 +102,11 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     over each interval, see :func:`second_difference_error`. ``slow_whiten`` (6, 6): also the
     second interval's own motion ``Log(X1^-1 X2 D2^-1)`` near zero, with that information
     (:func:`slow_motion_whitener`: the diver's motion is slow), in the same factor."""
-    r, *J = second_difference_error(*poses, *dts, *motions)
-    A = [whiten @ j for j in J]
+    r, J0, J1_, J2_, m, J1, J2 = _second_difference(*poses, *dts, *motions)
+    A = [whiten @ j for j in (J0, J1_, J2_)]
     b = -(whiten @ r)
     rows = 6
     if slow_whiten is not None:
-        m, J1, J2 = _relative_twist(poses[1], poses[2], motions[1])
         A = [np.vstack([A[0], np.zeros((6, 6))]), np.vstack([A[1], slow_whiten @ J1]),
              np.vstack([A[2], slow_whiten @ J2])]
         b = np.concatenate([b, -(slow_whiten @ m)])
