@@ -199,9 +199,18 @@ class Tracker:
         if n_meas:
             tr.last_measured_t = frame.t_s
         estimate = self._finish(frame.t_s, self._status(frame.t_s, n_meas), i, tuple(flags), (left, right, pts))
+        self._remember(frame, pts, D)
         if tr.mirror.mirrored:
-            self._flip(frame.t_s)
+            return self._flip(frame, estimate)
         return estimate
+
+    def _remember(self, frame: Frame, pts, D) -> None:
+        """Keep the last ``init_window_s`` of frames, for a re-initialisation at once."""
+        recent = self.track.recent
+        if pts.valid.sum() >= self.config.lifecycle.min_init_points:
+            recent.append((frame, pts, D))
+        while recent and frame.t_s - recent[0][0].t_s > self.config.lifecycle.init_window_s:
+            recent.pop(0)
 
     def _count_outside(self, t_s: float, left: np.ndarray, right: np.ndarray) -> None:
         """Detections outside the image are not used; count and log them (a detector never
@@ -354,13 +363,21 @@ class Tracker:
         log.info("t=%.3f s: track lost after %.2f s without measurements", t_s, t_s - self.track.last_measured_t)
         self._new_track()
 
-    def _flip(self, t_s: float) -> None:
-        """The images back the mirror of the estimated turn: start the track again, from the
-        template rather than the shape learned in the wrong turn."""
+    def _flip(self, frame: Frame, rejected: Estimate) -> Estimate:
+        """The images back the mirror of the estimated turn: start the track again at once, from
+        the last ``init_window_s`` of frames and the template (not the shape learned in the wrong
+        turn), taking a solution that is not the rejected turn where there is one; else the next
+        frames re-initialise."""
         self.stats["mirror_flips"] += 1
-        log.info("t=%.3f s: the images back the mirrored turn (%.1f); re-initialising", t_s,
+        log.info("t=%.3f s: the images back the mirrored turn (%.1f); re-initialising", frame.t_s,
                  self.track.mirror.log_ratio)  # fmt: skip
+        recent = self.track.recent
         self._new_track(keep_shape=False)
+        if len(recent) < 2 or recent[-1][0] is not frame:
+            return rejected
+        self.track.init_buffer = [(f, p, m if n else None) for n, (f, p, m) in enumerate(recent)]
+        i = self._initialize(frame, avoid_R_body2cam=rejected.body2cam[:3, :3])
+        return self._finish(frame.t_s, "initializing", i, ())
 
     def _last_lost(self, t_s: float) -> Estimate | None:
         last = self.memory.last_estimate
@@ -385,9 +402,10 @@ class Tracker:
         i = self._initialize(frame)
         return self._finish(frame.t_s, "initializing", i, ())
 
-    def _initialize(self, current: Frame) -> int:
+    def _initialize(self, current: Frame, avoid_R_body2cam: np.ndarray | None = None) -> int:
         """Batch-solve the buffered frames and seed the smoother with the best candidate's
-        solution (:mod:`f2f_track.tracker.init`)."""
+        solution (:mod:`f2f_track.tracker.init`); with ``avoid_R_body2cam``, the best whose body
+        frame at the last frame is more than 30 degrees from it, where there is one."""
         cfg, tr = self.config, self.track
         buffer, tr.init_buffer = tr.init_buffer, []
         learned = self.memory.learned
@@ -411,7 +429,16 @@ class Tracker:
             self._add_measurements(graph, i, pts, frame.left, frame.right)
             poses.append((i, frame.t_s))
         window = InitWindow(graph, values, poses, motions)
-        graph, values = solve_window(window, candidates, cfg.motion, cfg.lifecycle.init_iterations)
+        accept = None
+        if avoid_R_body2cam is not None:
+            last, epoch = poses[-1][0], tr.epoch
+
+            def accept(v: gtsam.Values) -> bool:
+                L = np.array([v.atPoint3(builders.keypoint_key(k, last, epoch)) for k in range(N_KEYPOINTS)])
+                R = v.atPose3(keys.pose(last)).inverse().matrix()[:3, :3] @ body_frame(L)[:3, :3]
+                return float(np.degrees(np.arccos(np.clip((np.trace(R.T @ avoid_R_body2cam) - 1) / 2, -1, 1)))) > 30.0
+
+        graph, values = solve_window(window, candidates, cfg.motion, cfg.lifecycle.init_iterations, accept)
         t_last = poses[-1][1]
         tr.prev = poses[-2] if cfg.motion.motion_model == "constant_velocity" else None
         tr.last = poses[-1]

@@ -73,9 +73,10 @@ class InitWindow(NamedTuple):
     motions: list
 
 
-def solve_window(window: InitWindow, candidates: list[gtsam.Pose3], motion_cfg, iterations: int):
+def solve_window(window: InitWindow, candidates: list[gtsam.Pose3], motion_cfg, iterations: int, accept=None):
     """Solve the window from each candidate (Levenberg-Marquardt, at most ``iterations``);
-    returns ``(graph, values)`` of the lowest final error, the motion priors included."""
+    returns ``(graph, values)`` of the lowest final error, the motion priors included, among the
+    solutions ``accept(values)`` takes (all if it takes none, or if None)."""
     params = gtsam.LevenbergMarquardtParams()
     params.setMaxIterations(iterations)
     solutions = []
@@ -90,5 +91,6 @@ def solve_window(window: InitWindow, candidates: list[gtsam.Pose3], motion_cfg, 
         full.push_back(builders.init_motion_graph(motion_cfg, window.poses, chain, window.motions))
         result = gtsam.LevenbergMarquardtOptimizer(full, start, params).optimize()
         solutions.append((full.error(result), full, result))
-    _, graph, values = min(solutions, key=lambda s: s[0])
-    return graph, values
+    solutions.sort(key=lambda s: s[0])
+    taken = [s for s in solutions if accept is None or accept(s[2])] or solutions
+    return taken[0][1], taken[0][2]

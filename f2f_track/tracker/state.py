@@ -72,6 +72,8 @@ class TrackState:
     prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
     motion_last: tuple | None = None  # the camera's motion over the last interval (Pose3, covariance)
     mirror_frames: int = 0
+    # the last init_window_s of used frames, (frame, triangulation, camera motion from the one before)
+    recent: list = field(default_factory=list)
 
 
 def _known_accumulator(known: bool) -> MotionAccumulator:
