@@ -19,6 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from f2f_track.se3 import pose_adjoint
+
 __all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator"]
 
 _RIGID_TOL = 1e-6
@@ -92,16 +94,6 @@ def check_camera_motion(value, dt_s: float | None, limits: MotionLimits) -> tupl
     return CameraMotion(T, cov), ""
 
 
-def _adjoint(T: np.ndarray) -> np.ndarray:
-    """GTSAM's Pose3 adjoint (rotation first) of a 4x4 transform."""
-    R, t = T[:3, :3], T[:3, 3]
-    skew = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
-    out = np.zeros((6, 6))
-    out[:3, :3] = out[3:, 3:] = R
-    out[3:, :3] = skew @ R
-    return out
-
-
 class MotionAccumulator:
     """The camera's motion since the last frame the tracker used, composed over the calls in
     between (frames it rejected or skipped still moved the camera). Unknown as soon as one call
@@ -126,7 +118,7 @@ class MotionAccumulator:
             self.T, self.cov = motion.cam2prevcam, motion.covariance
             return
         # (A Exp(a)) (B Exp(b)) = A B Exp(Ad(B^-1) a) Exp(b): first-order covariance propagation
-        Ad = _adjoint(np.linalg.inv(motion.cam2prevcam))
+        Ad = pose_adjoint(np.linalg.inv(motion.cam2prevcam))
         self.cov = Ad @ self.cov @ Ad.T + motion.covariance
         self.T = self.T @ motion.cam2prevcam
 

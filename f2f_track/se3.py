@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew"]
+__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew", "pose_adjoint"]
 
 _SMALL = 1e-9
 
@@ -66,3 +66,14 @@ def to_gtsam_order(xi) -> np.ndarray:
     a = np.asarray(xi, dtype=np.float64)
     perm = np.r_[3, 4, 5, 0, 1, 2]
     return a[perm] if a.ndim == 1 else a[np.ix_(perm, perm)]
+
+
+def pose_adjoint(T) -> np.ndarray:
+    """GTSAM's ``Pose3(T).AdjointMap()`` (6, 6), **rotation first**, from a 4x4 transform:
+    ``[[R, 0], [[t]x R, R]]``."""
+    T = np.asarray(T, dtype=np.float64)
+    R, t = T[:3, :3], T[:3, 3]
+    out = np.zeros((6, 6))
+    out[:3, :3] = out[3:, 3:] = R
+    out[3:, :3] = skew(t) @ R
+    return out

@@ -7,6 +7,7 @@ import numpy as np
 
 from f2f_track.graph import noise
 from f2f_track.rig import StereoRig
+from f2f_track.se3 import pose_adjoint
 from f2f_track.tracker.config import NoiseConfig
 
 __all__ = ["RectifiedGeometry", "PixelNoise", "pose_adjoint", "values_of"]
@@ -56,17 +57,6 @@ class PixelNoise:
             base = noise.stereo_px(sigma) if kind == "stereo" else noise.mono_px(sigma)
             model = self._models[key] = noise.robust(base, self.cfg.robust_kernel, self.cfg.robust_k)
         return model
-
-
-def pose_adjoint(T: np.ndarray) -> np.ndarray:
-    """GTSAM's ``Pose3(T).AdjointMap()`` (6, 6; rotation first) from a 4x4 transform, in numpy:
-    ``[[R, 0], [[t]x R, R]]``."""
-    R, t = T[:3, :3], T[:3, 3]
-    skew = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
-    out = np.zeros((6, 6))
-    out[:3, :3] = out[3:, 3:] = R
-    out[3:, :3] = skew @ R
-    return out
 
 
 def values_of(graph: gtsam.NonlinearFactorGraph, values: gtsam.Values) -> gtsam.Values:
