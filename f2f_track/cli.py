@@ -279,6 +279,10 @@ def _bench(args) -> None:
 
 def _bench_mocap(args, rig) -> None:
     from f2f_track.bench import bench_mocap
+    from f2f_track.io.bvh import read_bvh
+
+    for path in args.bvh:  # a bad take fails before the table starts
+        read_bvh(path)
 
     print(f"accuracy bench on motion capture: rig {rig.size[0]}x{rig.size[1]} px, standoff {args.standoff_m} m, "
           f"seed {args.seed}, {args.duration_s:g} s per run; 4% outliers, 2% swaps, 3% dropouts, "
@@ -368,7 +372,7 @@ def _servo_spec(args, camera_motion: str):
                          standoff_m=args.standoff_m, detector=DetectorModel(sigma_px=args.sigma_px),
                          camera_motion=camera_motion)  # fmt: skip
     except ValueError as exc:
-        raise SystemExit(f"f2f-track servo: error: {exc}") from None
+        _usage_error(str(exc))
 
 
 def _servo(args) -> None:
@@ -413,11 +417,24 @@ def _servo(args) -> None:
             print(f"wrote {path}")
 
 
+def _usage_error(message: str):
+    """One line on stderr and exit code 2, as argparse does for a bad option."""
+    print(f"f2f-track: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def _bench_servo(args) -> None:
     import json
 
     from f2f_track.bench import bench_servo
     from f2f_track.rig import StereoRig
+    from f2f_track.sim.servo import ServoSpec
+
+    try:  # every pose and the duration checked before the first of many runs
+        for pose in args.poses:
+            ServoSpec(pose=pose, duration_s=args.duration_s)
+    except ValueError as exc:
+        _usage_error(str(exc))
 
     rigs = {}
     for paths in args.rig or [[Path(_default_rig())]]:

@@ -146,3 +146,16 @@ def test_simulate_a_motion_capture_take_and_replay_it_against_both_truths(tmp_pa
     assert floor == pytest.approx(0.0, abs=1e-6)  # a still take: its one shape is the floor
     assert main(["simulate", "--bvh", str(tmp_path / "nosuch.bvh"), "--out", str(tmp_path)]) == 1
     assert "nosuch.bvh" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["servo", "--pose", "nosuch"], ["servo", "--duration-s", "0"], ["bench", "servo", "--poses", "nosuch"],
+     ["bench", "servo", "--duration-s", "nan"]],
+)  # fmt: skip
+def test_bad_servo_values_are_one_line_and_exit_2(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("f2f-track: error:")
