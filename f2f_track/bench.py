@@ -351,15 +351,13 @@ def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", 
     """Every take (BVH paths) x pose x noise level through :func:`f2f_track.sim.mocap.mocap_scenario`."""
     from f2f_track.evaluation import METHODS, rigid_floor_errors, run_method, summarize
     from f2f_track.io.bvh import read_bvh
-    from f2f_track.sim.mocap import take_keypoints
+    from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 
     rows = []
     for path in takes:
         take = take_keypoints(read_bvh(path))
         for pose in poses:
             for sigma in sigmas_px:
-                from f2f_track.sim.mocap import mocap_scenario
-
                 detector = DetectorModel(sigma_px=sigma)
                 sc = mocap_scenario(take, rig, pose, detector, seed, duration_s)
                 sigma_rig = detector.sigma_at(rig.size[0])

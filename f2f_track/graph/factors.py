@@ -12,7 +12,14 @@ from __future__ import annotations
 import gtsam
 import numpy as np
 
-__all__ = ["ratio_error", "ratio_factor", "torso_scale_factor", "second_difference_error", "second_difference_factor"]
+__all__ = [
+    "relative_twist",
+    "ratio_error",
+    "ratio_factor",
+    "torso_scale_factor",
+    "second_difference_error",
+    "second_difference_factor",
+]
 
 
 def ratio_error(Li, Lj, s, rho: float, sigma: float):
@@ -56,10 +63,15 @@ def torso_scale_factor(
     return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(1), [key_neck, key_lh, key_rh, key_s], error)
 
 
+def relative_twist(Xa: gtsam.Pose3, Xb: gtsam.Pose3, D: gtsam.Pose3 | None) -> np.ndarray:
+    """``Log(Xa^-1 Xb D^-1)`` (6,), rotation first: the body's motion seen from the camera
+    between two frames, the camera's own motion ``D`` (cam2prevcam; None: unknown) taken out."""
+    Y = Xa.between(Xb)
+    return gtsam.Pose3.Logmap(Y if D is None else Y.compose(D.inverse()))
+
+
 def _relative_twist(Xa: gtsam.Pose3, Xb: gtsam.Pose3, D: gtsam.Pose3 | None):
-    """``Log(Xa^-1 Xb D^-1)`` (6,) and its Jacobians wrt Xa and Xb: the camera's motion
-    relative to the body between two frames, less the camera's own motion ``D`` (cam2prevcam;
-    None: none known), i.e. the body's motion seen from the camera."""
+    """:func:`relative_twist` and its Jacobians wrt Xa and Xb."""
     Ha, Hb, Hlog = (np.zeros((6, 6), order="F") for _ in range(3))
     Y = Xa.between(Xb, Ha, Hb)
     if D is not None:
@@ -101,14 +113,17 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     (:func:`f2f_track.graph.noise.twist_change_whitener`). ``motions``: the camera's own motion
     over each interval, see :func:`second_difference_error`. ``slow_whiten`` (6, 6): also the
     second interval's own motion ``Log(X1^-1 X2 D2^-1)`` near zero, with that information
-    (:func:`slow_motion_whitener`: the diver's motion is slow), in the same factor."""
+    (:func:`f2f_track.graph.noise.motion_whiteners`: the diver's motion is slow), in the same factor."""
     r, J0, J1_, J2_, m, J1, J2 = _second_difference(*poses, *dts, *motions)
     A = [whiten @ j for j in (J0, J1_, J2_)]
     b = -(whiten @ r)
     rows = 6
     if slow_whiten is not None:
-        A = [np.vstack([A[0], np.zeros((6, 6))]), np.vstack([A[1], slow_whiten @ J1]),
-             np.vstack([A[2], slow_whiten @ J2])]
+        A = [
+            np.vstack([A[0], np.zeros((6, 6))]),
+            np.vstack([A[1], slow_whiten @ J1]),
+            np.vstack([A[2], slow_whiten @ J2]),
+        ]
         b = np.concatenate([b, -(slow_whiten @ m)])
         rows = 12
     lin = gtsam.JacobianFactor(keys3[0], A[0], keys3[1], A[1], keys3[2], A[2], b, gtsam.noiseModel.Unit.Create(rows))

@@ -15,7 +15,6 @@ __all__ = [
     "stereo_px",
     "mono_px",
     "pose_random_walk",
-    "slow_motion_whitener",
     "motion_whiteners",
     "point_random_walk",
     "diagonal",
@@ -96,7 +95,8 @@ def motion_whiteners(rot_accel: float, trans_accel: float, adjoint: np.ndarray, 
                      extra2, slow_rot_sigma_rad: float, slow_trans_sigma_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Both whitening matrices of a second-difference factor that carries the slow-diver prior,
     in one batched Cholesky and inverse: :func:`twist_change_whitener` with both extras and
-    :func:`slow_motion_whitener` with ``extra2``. ``adjoint`` is ``Ad(camL2model^-1)``."""
+    the slow-diver prior's (:func:`pose_random_walk`'s covariance with ``extra2``, whitened).
+    ``adjoint`` is ``Ad(camL2model^-1)``."""
     S = np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)] * ((dt1 + dt2) / 3.0)
     slow = np.r_[np.full(3, slow_rot_sigma_rad**2), np.full(3, slow_trans_sigma_m**2)]
     covs = np.empty((2, 6, 6))
@@ -107,18 +107,6 @@ def motion_whiteners(rot_accel: float, trans_accel: float, adjoint: np.ndarray, 
     covs[1] = (adjoint * slow) @ adjoint.T + np.eye(6) * 1e-12 + extra2
     W = np.linalg.inv(np.linalg.cholesky(covs))
     return W[0], W[1]
-
-
-def slow_motion_whitener(rot_sigma_rad: float, trans_sigma_m: float, adjoint: np.ndarray, extra_cov=None
-                         ) -> np.ndarray:  # fmt: skip
-    """The whitening matrix W (6, 6) of :func:`pose_random_walk`'s covariance (body-axis sigmas
-    mapped by ``adjoint`` = ``Ad(camL2model^-1)``, plus ``extra_cov``), ``W.T @ W = cov^-1``:
-    the inverse of its Cholesky factor."""
-    cov_body = np.r_[np.full(3, rot_sigma_rad**2), np.full(3, trans_sigma_m**2)]
-    cov = (adjoint * cov_body) @ adjoint.T + np.eye(6) * 1e-12
-    if extra_cov is not None:
-        cov = cov + extra_cov
-    return np.linalg.inv(np.linalg.cholesky(cov))
 
 
 def point_random_walk(sigma_m: float) -> gtsam.noiseModel.Base:

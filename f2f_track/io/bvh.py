@@ -68,8 +68,8 @@ class Motion:
         return int(self.values.shape[0])
 
     def positions(self, frames=None) -> np.ndarray:
-        """World positions (F, J, 3) and rotations are computed by forward kinematics for the
-        given frame indices (all by default), in the file's units, BVH axes."""
+        """Joint positions (F, J, 3) of the given frame indices (all by default) by forward
+        kinematics, in the file's units and axes."""
         rows = self.values if frames is None else self.values[np.asarray(frames)]
         return forward_kinematics(self.joints, rows)[0]
 

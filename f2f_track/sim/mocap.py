@@ -22,7 +22,7 @@ import numpy as np
 
 from f2f_track.body import body_frame
 from f2f_track.errors import MotionCaptureError
-from f2f_track.io.bvh import Motion, guess_metres_per_unit, read_bvh
+from f2f_track.io.bvh import Motion, forward_kinematics, guess_metres_per_unit, read_bvh
 from f2f_track.keypoints import KEYPOINTS
 from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
@@ -128,8 +128,6 @@ class TakeKeypoints:
 def take_keypoints(motion: Motion, jmap: JointMap = JointMap()) -> TakeKeypoints:
     """The keypoints of every frame, a synthetic T-pose first frame skipped (a jump of more than
     20 leg lengths per second to the next frame)."""
-    from f2f_track.io.bvh import forward_kinematics
-
     roles = resolve_joints(motion, jmap)
     if jmap.metres_per_unit is not None:
         unit = float(jmap.metres_per_unit)

@@ -38,18 +38,21 @@ GROUPS = ("female", "male", "pooled")
 INTERACTIONS = ("current", "desired", "mean")
 
 
-def _positive(obj, *names: str) -> None:
+def _numbers(obj, names, zero_ok: bool) -> None:
+    """Each named field a finite number above 0 (or at least 0 with ``zero_ok``); booleans refused."""
     for name in names:
         value = getattr(obj, name)
-        if isinstance(value, bool) or not isinstance(value, int | float) or not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive number, got {value!r}")
+        number = not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value)
+        if not (number and (value >= 0 if zero_ok else value > 0)):
+            raise ValueError(f"{name} must be a {'non-negative' if zero_ok else 'positive'} number, got {value!r}")
+
+
+def _positive(obj, *names: str) -> None:
+    _numbers(obj, names, zero_ok=False)
 
 
 def _non_negative(obj, *names: str) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if isinstance(value, bool) or not isinstance(value, int | float) or not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} must be a non-negative number, got {value!r}")
+    _numbers(obj, names, zero_ok=True)
 
 
 def _choice(obj, name: str, choices: tuple) -> None:

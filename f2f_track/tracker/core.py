@@ -21,8 +21,10 @@ from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import Frame, FrameGate
 from f2f_track.graph import keys
+from f2f_track.graph.factors import relative_twist
 from f2f_track.ibvs import IBVSCommand
-from f2f_track.keypoints import KEYPOINTS, LEFT_HIP, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP
+from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, NOSE_BRIDGE
+from f2f_track.metrics import rotation_error_deg
 from f2f_track.mirror import mirror_evidence
 from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
 from f2f_track.rig import StereoRig
@@ -44,6 +46,12 @@ _VIEWS = ("left", "right")
 #: How far the mirror test's anatomical template may be from a diver's own keypoints, metres: the
 #: nose bridge's offset in front of the chest varies with the head and with how it is labelled.
 _TEMPLATE_SIGMA_M = np.array([0.03, 0.02, 0.02, 0.02, 0.02, 0.02])
+
+
+def _velocity(X0: gtsam.Pose3, X1: gtsam.Pose3, dt: float, motion) -> np.ndarray:
+    """The diver's twist seen from the camera over an interval (rotation first, per second),
+    the camera's own motion ``(Pose3, covariance)`` taken out where known."""
+    return relative_twist(X0, X1, None if motion is None else motion[0]) / dt
 
 
 def _as_pose(motion: CameraMotion | None):
@@ -242,15 +250,6 @@ class Tracker:
 
     # ---- motion -----------------------------------------------------------------------------
 
-    @staticmethod
-    def _relative_velocity(X0: gtsam.Pose3, X1: gtsam.Pose3, dt: float, motion) -> np.ndarray:
-        """The diver's twist seen from the camera over an interval (rotation first, per second),
-        the camera's own motion taken out where known."""
-        Y = X0.between(X1)
-        if motion is not None:
-            Y = Y.compose(motion[0].inverse())
-        return gtsam.Pose3.Logmap(Y) / dt
-
     def _predicted_pose(self, t_s: float, D) -> gtsam.Pose3:
         """``camL2model`` at ``t_s`` under constant velocity from the latest estimate, moved by the
         camera's motion where known (kept for the frame: association and the new pose's initial
@@ -338,7 +337,7 @@ class Tracker:
         if self.config.motion.motion_model == "constant_velocity" and tr.last is not None and tr.last[0] != i:
             # the twist of the last interval; that pose is also the next motion factor's first
             tr.pose_before = sm.pose3(keys.pose(tr.last[0]))
-            tr.velocity = self._relative_velocity(tr.pose_before, tr.pose, t_s - tr.last[1], D)
+            tr.velocity = _velocity(tr.pose_before, tr.pose, t_s - tr.last[1], D)
         tr.landmarks = np.array([sm.point3(builders.keypoint_key(k, i, tr.epoch)) for k in range(N_KEYPOINTS)])
         if self.config.smoother.keep_history:
             self.history.values.insert_or_assign(keys.pose(i), tr.pose)
@@ -436,7 +435,7 @@ class Tracker:
             def accept(v: gtsam.Values) -> bool:
                 L = np.array([v.atPoint3(builders.keypoint_key(k, last, epoch)) for k in range(N_KEYPOINTS)])
                 R = v.atPose3(keys.pose(last)).inverse().matrix()[:3, :3] @ body_frame(L)[:3, :3]
-                return float(np.degrees(np.arccos(np.clip((np.trace(R.T @ avoid_R_body2cam) - 1) / 2, -1, 1)))) > 30.0
+                return rotation_error_deg(R, avoid_R_body2cam) > 30.0
 
         graph, values = solve_window(window, candidates, cfg.motion, cfg.lifecycle.init_iterations, accept)
         t_last = poses[-1][1]
@@ -449,7 +448,7 @@ class Tracker:
             self._odometry.known = False
         if tr.prev is not None:  # the window's last interval: the first motion factor's and prediction's
             tr.pose_before = tr.smoother.pose3(keys.pose(tr.prev[0]))
-            tr.velocity = self._relative_velocity(tr.pose_before, tr.pose, t_last - tr.prev[1], motions[-1])
+            tr.velocity = _velocity(tr.pose_before, tr.pose, t_last - tr.prev[1], motions[-1])
         for i, t in poses[:-1]:
             self._record(t, i, "initializing", ())
         self.stats["initializations"] += 1
@@ -473,8 +472,7 @@ class Tracker:
         tr.mirror_frames += 1
         if seen is not None and tr.mirror_frames % cfg.mirror.every == 0:
             left, right, pts = seen
-            S = estimate.shape_body
-            torso = float(np.linalg.norm(S[NECK] - 0.5 * (S[LEFT_HIP] + S[RIGHT_HIP])))
+            torso = torso_length(estimate.shape_body)
             lik = np.nan_to_num(np.minimum(left[:, 2], right[:, 2]))
             nc = cfg.noise
             sigma = nc.sigma_px * self._geo.px_scale / np.maximum(lik, nc.pcutoff) ** nc.likelihood_power

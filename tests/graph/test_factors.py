@@ -164,3 +164,14 @@ def test_whitener_with_motion_covariance_matches_the_summed_covariance(rng):
         + E2 / 0.06**2
     )
     np.testing.assert_allclose(W.T @ W, np.linalg.inv(cov), rtol=1e-8)
+
+
+def test_motion_whiteners_match_their_covariances(rng):
+    Ad = gtsam.Pose3.Expmap(rng.normal(size=6)).AdjointMap()  # Ad(camL2model^-1)
+    E1, E2 = (np.diag(rng.uniform(1e-6, 1e-4, 6)) for _ in range(2))
+    W, W_slow = noise.motion_whiteners(0.25, 0.15, Ad, 0.07, 0.06, E1, E2, 0.05, 0.04)
+    S = np.diag([0.25**2] * 3 + [0.15**2] * 3) * 0.13 / 3
+    cov = Ad @ S @ Ad.T + E1 / 0.07**2 + E2 / 0.06**2
+    slow = Ad @ np.diag([0.05**2] * 3 + [0.04**2] * 3) @ Ad.T + E2
+    np.testing.assert_allclose(W.T @ W, np.linalg.inv(cov), rtol=1e-7)
+    np.testing.assert_allclose(W_slow.T @ W_slow, np.linalg.inv(slow), rtol=1e-7)
