@@ -1,10 +1,17 @@
-"""The one custom factor: an anthropometric ratio prior on two keypoints and the body scale.
+"""The custom factors.
 
-Residual ``r = (|L_i - L_j| / s - rho) / sigma_rho``: the distance between two keypoints of
-the shape, relative to the latent scale ``s`` (the torso length, metres), against the ANSUR II
-ratio ``rho`` and its spread. Scale-free, so a diver larger or smaller than average is not
-pulled toward the average size. One factor per ratio per shape epoch (a handful a second), so
-the cost of a Python factor does not matter here.
+- The anthropometric ratio prior on two keypoints and the body scale: residual
+  ``r = (|L_i - L_j| / s - rho) / sigma_rho``, the distance between two keypoints of the shape,
+  relative to the latent scale ``s`` (the torso length, metres), against the ANSUR II ratio
+  ``rho`` and its spread. Scale-free, so a diver larger or smaller than average is not pulled
+  toward the average size.
+- The torso's bilateral symmetry (:func:`symmetry_error`): what stereo at a few metres hardly
+  sees (how far each shoulder and hip is in front of the other) follows from what the images
+  see well.
+- The second difference of three poses (the constant-velocity motion prior).
+
+The shape factors come once per track or per shape epoch (a few a second), so the cost of a
+Python factor does not matter there.
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ __all__ = [
     "ratio_error",
     "ratio_factor",
     "torso_scale_factor",
+    "symmetry_error",
+    "symmetry_factor",
     "second_difference_error",
     "second_difference_factor",
 ]
@@ -32,8 +41,10 @@ def ratio_error(Li, Lj, s, rho: float, sigma: float):
     return r, J_i, -J_i, np.array([[-d / (s * s * sigma)]])
 
 
-def ratio_factor(key_i: int, key_j: int, key_s: int, rho: float, sigma: float) -> gtsam.CustomFactor:
-    """``|L_i - L_j| / s ~ N(rho, sigma^2)`` as a unit-noise CustomFactor."""
+def ratio_factor(key_i: int, key_j: int, key_s: int, rho: float, sigma: float,
+                 kernel: gtsam.noiseModel.Base | None = None) -> gtsam.CustomFactor:
+    """``|L_i - L_j| / s ~ N(rho, sigma^2)`` as a unit-noise CustomFactor; ``kernel``: the
+    unit noise model to use instead (e.g. a robust one, for heavy tails)."""
 
     def error(this: gtsam.CustomFactor, values: gtsam.Values, jacobians):
         r, J_i, J_j, J_s = ratio_error(
@@ -43,7 +54,7 @@ def ratio_factor(key_i: int, key_j: int, key_s: int, rho: float, sigma: float) -
             jacobians[0], jacobians[1], jacobians[2] = J_i, J_j, J_s
         return r
 
-    return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(1), [key_i, key_j, key_s], error)
+    return gtsam.CustomFactor(kernel or gtsam.noiseModel.Unit.Create(1), [key_i, key_j, key_s], error)
 
 
 def torso_scale_factor(
@@ -131,3 +142,46 @@ def second_difference_factor(keys3: tuple[int, int, int], poses: tuple, dts: tup
     for k, X in zip(keys3, poses, strict=True):
         point.insert(k, X)
     return gtsam.LinearContainerFactor(lin, point)
+
+
+def _unit_and_projector(v):
+    norm = max(float(np.linalg.norm(v)), 1e-12)
+    u = v / norm
+    return u, (np.eye(3) - np.outer(u, u)) / norm
+
+
+def symmetry_error(neck, ls, rs, lh, rh, sigma_rad: float, sigma_m: float):
+    """Residual (5,) of a bilaterally symmetric torso and its Jacobians (5, 3) wrt each point.
+
+    ``(u_s - u_h) / sigma_rad``: the shoulder line and the hip line parallel (left minus right,
+    unit vectors; the depth slope of one follows the other's); ``(neck - m_s) . u_s / sigma_m``
+    and ``(neck - m_h) . u_h / sigma_m``: the neck on the perpendicular bisector plane of the
+    shoulders and of the hips (``m``: midpoints).
+    """
+    neck, ls, rs, lh, rh = (np.asarray(p, dtype=np.float64) for p in (neck, ls, rs, lh, rh))
+    u_s, N_s = _unit_and_projector(ls - rs)
+    u_h, N_h = _unit_and_projector(lh - rh)
+    d_s, d_h = neck - 0.5 * (ls + rs), neck - 0.5 * (lh + rh)
+    r = np.concatenate([(u_s - u_h) / sigma_rad, [d_s @ u_s / sigma_m, d_h @ u_h / sigma_m]])
+    J = [np.zeros((5, 3)) for _ in range(5)]  # neck, ls, rs, lh, rh
+    J[1][:3], J[2][:3] = N_s / sigma_rad, -N_s / sigma_rad
+    J[3][:3], J[4][:3] = -N_h / sigma_rad, N_h / sigma_rad
+    J[0][3], J[0][4] = u_s / sigma_m, u_h / sigma_m
+    g_s, g_h = d_s @ N_s, d_h @ N_h
+    J[1][3], J[2][3] = (-0.5 * u_s + g_s) / sigma_m, (-0.5 * u_s - g_s) / sigma_m
+    J[3][4], J[4][4] = (-0.5 * u_h + g_h) / sigma_m, (-0.5 * u_h - g_h) / sigma_m
+    return r, J
+
+
+def symmetry_factor(torso_keys, sigma_rad: float, sigma_m: float) -> gtsam.CustomFactor:
+    """:func:`symmetry_error` as a factor on the torso keys (neck, ls, rs, lh, rh)."""
+    torso_keys = list(torso_keys)
+
+    def error(this: gtsam.CustomFactor, values: gtsam.Values, jacobians):
+        r, J = symmetry_error(*(values.atPoint3(k) for k in torso_keys), sigma_rad, sigma_m)
+        if jacobians is not None:
+            for n in range(5):
+                jacobians[n] = J[n]
+        return r
+
+    return gtsam.CustomFactor(gtsam.noiseModel.Unit.Create(5), torso_keys, error)

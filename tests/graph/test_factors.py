@@ -59,6 +59,44 @@ def test_second_difference_is_zero_on_a_constant_twist():
     np.testing.assert_allclose(r, V * 0.12 / 0.09 - V, atol=1e-12)  # a faster second interval
 
 
+def test_symmetry_jacobians(rng):
+    P = [rng.normal(size=3) for _ in range(5)]
+    fun = lambda *q: factors.symmetry_error(*q, 0.1, 0.02)  # noqa: E731
+    _, J = fun(*P)
+    for n in range(5):
+        np.testing.assert_allclose(J[n], _numerical(fun, tuple(P), n), atol=1e-5)
+
+
+def test_a_symmetric_torso_has_no_symmetry_residual_and_a_tilted_hip_line_has():
+    neck, ls, rs = np.array([0, -0.14, 0.0]), np.array([-0.2, -0.12, -0.03]), np.array([0.2, -0.12, -0.03])
+    lh, rh = np.array([-0.14, 0.38, -0.02]), np.array([0.14, 0.38, -0.02])
+    r, _ = factors.symmetry_error(neck, ls, rs, lh, rh, 0.1, 0.02)
+    np.testing.assert_allclose(r, 0.0, atol=1e-12)
+    r, _ = factors.symmetry_error(neck, ls, rs, lh + [0, 0, 0.05], rh - [0, 0, 0.05], 0.1, 0.02)
+    assert np.hypot(*r[:3][[0, 2]]) == pytest.approx(np.sin(np.arctan2(0.1, 0.28)) / 0.1, rel=0.05)
+
+
+def test_symmetry_gives_the_depths_the_images_cannot(rng):
+    """Five torso points whose image-plane coordinates (x, y) are known to 1 mm and depths (z)
+    to 0.3 m: with the symmetry factor the solved depths are left-right symmetric."""
+    truth = np.array([[0, -0.14, 0.0], [-0.2, -0.12, -0.03], [0.2, -0.12, -0.03], [-0.14, 0.38, -0.02],
+                      [0.14, 0.38, -0.02]])  # fmt: skip
+    cov = np.diag([1e-6, 1e-6, 0.09])
+    keys_ = [landmark(0, k) for k in range(1, 6)]
+    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+    start = truth + np.array([0, 0, 1]) * rng.normal(0, 0.1, (5, 1))
+    for k, p, q in zip(keys_, truth, start, strict=True):
+        graph.add(gtsam.PriorFactorPoint3(k, p + [0, 0, rng.normal(0, 0.1)], gtsam.noiseModel.Gaussian.Covariance(cov)))
+        values.insert(k, q)
+    free = gtsam.LevenbergMarquardtOptimizer(graph, values).optimize()
+    graph.add(factors.symmetry_factor(keys_, 0.1, 0.02))
+    sym = gtsam.LevenbergMarquardtOptimizer(graph, values).optimize()
+    def asym(v):
+        z = [v.atPoint3(k)[2] for k in keys_]
+        return abs(z[1] - z[2]) + abs(z[3] - z[4])
+    assert asym(sym) < 0.01 < asym(free)
+
+
 def _graph_error_and_linearization(factor, values):
     graph = gtsam.NonlinearFactorGraph()
     graph.add(factor)
