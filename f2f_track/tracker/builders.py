@@ -26,6 +26,7 @@ __all__ = [
     "measurement_factors",
     "gauge_factors",
     "torso_length_prior",
+    "symmetry_factors",
     "epoch_link_factors",
     "body_priors",
 ]
@@ -171,18 +172,31 @@ def torso_length_prior(cfg: ShapeConfig, key: int) -> gtsam.NonlinearFactor:
     return gtsam.PriorFactorVector(key, np.array([float(stats.mean[2])]), model)
 
 
+def symmetry_factors(cfg: ShapeConfig, epoch: int) -> list:
+    """An epoch's torso bilaterally symmetric (:func:`f2f_track.graph.factors.symmetry_error`);
+    none where ``cfg`` turns it off. Per epoch, not once per track: unlike the survey's ratios,
+    symmetry is a fact of this diver's body, and it holds where the data are weakest (each
+    side's depth) at every epoch."""
+    if not cfg.symmetric:
+        return []
+    torso = [keys.landmark(epoch, k) for k in range(1, N_KEYPOINTS)]
+    return [factors.symmetry_factor(torso, cfg.symmetry_sigma_rad, cfg.symmetry_sigma_m)]
+
+
 def epoch_link_factors(cfg: ShapeConfig, prev_epoch: int, epoch: int, dt_s: float) -> list:
-    """The torso keypoints of a new epoch, a random walk from the previous epoch's."""
+    """The torso keypoints of a new epoch, a random walk from the previous epoch's, and the new
+    epoch's symmetry."""
     sigma = cfg.torso_drift_m_per_sqrt_s * np.sqrt(dt_s) + 1e-6
     model = noise.point_random_walk(sigma)
     return [gtsam.BetweenFactorPoint3(keys.landmark(prev_epoch, k), keys.landmark(epoch, k), np.zeros(3), model)
-            for k in range(1, N_KEYPOINTS)]  # fmt: skip
+            for k in range(1, N_KEYPOINTS)] + symmetry_factors(cfg, epoch)  # fmt: skip
 
 
 def body_priors(cfg: ShapeConfig, ratios: tuple[RatioPrior, ...], landmarks: np.ndarray, epoch: int, i: int,
                 prior_sigma_m: float, torso_prior: bool) -> list:  # fmt: skip
     """A track's first epoch: priors on the shape it starts from, the gauge, the latent scale
-    tied to the torso, the ANSUR II ratios and (``torso_prior``) the absolute torso length. The
+    tied to the torso, the ANSUR II ratios, the symmetry and (``torso_prior``) the absolute
+    torso length. The
     anthropometric priors belong to the body, not to each epoch: once per track (the random walk
     carries them on); stacking them per epoch would pull a diver toward the average ratios harder
     the longer the track."""
@@ -195,6 +209,7 @@ def body_priors(cfg: ShapeConfig, ratios: tuple[RatioPrior, ...], landmarks: np.
         out.append(torso_length_prior(cfg, s))
     out.append(factors.torso_scale_factor(keys.landmark(epoch, NECK), keys.landmark(epoch, LEFT_HIP),
                                           keys.landmark(epoch, RIGHT_HIP), s, 1.0, cfg.torso_scale_sigma))  # fmt: skip
+    tails = noise.robust(gtsam.noiseModel.Unit.Create(1), cfg.ratio_kernel, 1.0)
     out += [factors.ratio_factor(keypoint_key(r.i, i, epoch), keypoint_key(r.j, i, epoch), s, r.mean,
-                                 r.std * cfg.ratio_spread) for r in ratios]  # fmt: skip
-    return out
+                                 r.std * cfg.ratio_spread, tails) for r in ratios]  # fmt: skip
+    return out + symmetry_factors(cfg, epoch)

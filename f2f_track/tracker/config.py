@@ -136,26 +136,41 @@ class ShapeConfig:
     """The body shape: a new set of torso variables every ``shape_epoch_s``, linked by random
     walks (``torso_drift_m_per_sqrt_s``); the nose bridge a per-frame random walk
     (``head_drift_m_per_sqrt_s``); ANSUR II ratio priors of ``anthropometry_group`` with their
-    spreads times ``ratio_spread``; ``shape_prior_sigma_m`` on the initial (mean) shape,
-    ``learned_shape_sigma_m`` on a learned one at re-acquisition; ``torso_scale_sigma``: torso
-    length / latent scale; ``torso_prior_spread``: a weak Huber prior on the absolute torso length
-    (the survey's mean, this many of its standard deviations; 0: none)."""
+    spreads times ``ratio_spread``, Gaussian or with the tails of ``ratio_kernel`` (beyond one
+    spread); ``shape_prior_sigma_m`` on the initial (mean) shape, ``learned_shape_sigma_m`` on a
+    learned one at re-acquisition; ``torso_scale_sigma``: torso length / latent scale;
+    ``torso_prior_spread``: a weak Huber prior on the absolute torso length (the survey's mean,
+    this many of its standard deviations; 0: none); ``symmetry_sigma_rad`` and
+    ``symmetry_sigma_m``: every epoch's torso bilaterally symmetric, the shoulder and hip lines
+    parallel within the angle and the neck on their bisector planes within the distance (0 for
+    both: no symmetry factor). docs/tracker.md, "Shape priors", gives the evidence."""
 
     shape_epoch_s: float = 2.0
     torso_drift_m_per_sqrt_s: float = 0.003
     head_drift_m_per_sqrt_s: float = 0.01
     ratio_spread: float = 1.0
+    ratio_kernel: str = "none"
     anthropometry_group: str = "pooled"
     shape_prior_sigma_m: float = 0.3
     learned_shape_sigma_m: float = 0.02
     torso_scale_sigma: float = 0.01
     torso_prior_spread: float = 1.5
+    symmetry_sigma_rad: float = 0.1
+    symmetry_sigma_m: float = 0.02
 
     def __post_init__(self):
         _positive(self, "shape_epoch_s", "torso_drift_m_per_sqrt_s", "head_drift_m_per_sqrt_s", "ratio_spread",
                   "shape_prior_sigma_m", "learned_shape_sigma_m", "torso_scale_sigma")  # fmt: skip
-        _non_negative(self, "torso_prior_spread")
+        _non_negative(self, "torso_prior_spread", "symmetry_sigma_rad", "symmetry_sigma_m")
+        if (self.symmetry_sigma_rad == 0) != (self.symmetry_sigma_m == 0):
+            raise ValueError("symmetry_sigma_rad and symmetry_sigma_m must both be positive or both 0, got "
+                             f"{self.symmetry_sigma_rad!r}, {self.symmetry_sigma_m!r}")  # fmt: skip
         _choice(self, "anthropometry_group", GROUPS)
+        _choice(self, "ratio_kernel", ROBUST_KERNELS)
+
+    @property
+    def symmetric(self) -> bool:
+        return self.symmetry_sigma_rad > 0
 
 
 @dataclass(frozen=True)

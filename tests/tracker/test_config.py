@@ -25,6 +25,9 @@ from f2f_track.tracker import IBVSConfig, NoiseConfig
         ({"mirror_every": 0}, "every"),
         ({"init_iterations": 0}, "init_iterations"),
         ({"ibvs_interaction": "average"}, "ibvs_interaction"),
+        ({"ratio_kernel": "student"}, "ratio_kernel"),
+        ({"symmetry_sigma_rad": -0.1}, "symmetry_sigma_rad"),
+        ({"symmetry_sigma_m": 0.0}, "symmetry_sigma"),
     ],
 )
 def test_bad_settings_are_errors_at_construction(overrides, match):
