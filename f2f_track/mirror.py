@@ -6,8 +6,9 @@ the two differ in which keypoints are nearer (stereo, weak at 10 px and 3 m) and
 bridge, in front of the chest, falls between the shoulders (one image, strong). A factor graph
 started in the wrong one of the two can settle there: its shape adapts (the nose moves beside
 the neck) and its covariance, local to that mode, looks confident. This module scores the two
-against each frame's detections, independently of the graph, with a rigid anatomical template
-(the ANSUR II mean shape scaled to the estimate's torso length) at the estimated centroid:
+against each frame's detections, independently of the graph, with a rigid template at the
+estimated centroid (:func:`template_from_shape`: the estimate's own chest-plane geometry, which
+both turns share, with anatomical depths and the nose bridge in front of the chest):
 
 - the estimate's orientation ``R``, and its mirror ``R' = G F R``: ``F`` turns the body half a
   turn about the line of sight to its centroid, ``G`` half a turn about its new chest normal
@@ -31,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["mirror_rotation", "mirror_evidence", "MirrorTest", "facing_deviation_rad"]
+__all__ = ["mirror_rotation", "mirror_evidence", "template_from_shape", "MirrorTest", "facing_deviation_rad"]
 
 _CAP_SIGMAS = 3.0
 
@@ -46,6 +47,30 @@ def mirror_rotation(R_body2cam, centroid_cam) -> np.ndarray:
     n = F @ R[:, 2]
     G = 2.0 * np.outer(n, n) - np.eye(3)
     return G @ F @ R
+
+
+def template_from_shape(shape_body, anatomy_body) -> np.ndarray:
+    """The template (6, 3) for :func:`mirror_evidence`: the chest-plane geometry (body x, y) of
+    ``shape_body`` (the estimate's own shape, body frame) with the depths (body z, relative to
+    the neck) of ``anatomy_body`` (a template of the same size, e.g. the survey's mean shape
+    scaled to the estimate's torso length), and the nose bridge on the midline.
+
+    Both turns see the chest-plane geometry alike, and it varies with the body and with how its
+    keypoints are defined (motion-capture hip joints 0.15-0.18 m apart against the survey's
+    0.27 m, the neck joint 2-13 cm above the shoulders): taken from the survey it scored a body's
+    own proportions as evidence and flipped correct tracks. The depths, and where the nose bridge
+    sits across and in front of the chest, are what the graph in the wrong turn adapts to fit
+    (the nose beside or behind the neck): taken from the estimate, a track started in the mirror
+    was never found out (docs/tracker.md). So those come from anatomy.
+    """
+    shape_body = np.asarray(shape_body, dtype=np.float64)
+    anatomy_body = np.asarray(anatomy_body, dtype=np.float64)
+    template = shape_body.copy()
+    # depths from anatomy, relative to the neck: the wrong turn's graph adapts them to fit
+    template[:, 2] = shape_body[1, 2] + anatomy_body[:, 2] - anatomy_body[1, 2]
+    # the nose bridge on the midline; its height the estimate's own (both turns see it)
+    template[0, 0] = shape_body[1, 0] + anatomy_body[0, 0] - anatomy_body[1, 0]
+    return template
 
 
 def mirror_evidence(body2cam, template_body, rect, uv_rect_left, uv_rect_right, sigma_px, model_sigma_m) -> float:

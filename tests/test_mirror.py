@@ -10,7 +10,7 @@ import pytest
 
 from f2f_track.anthropometry import mean_shape
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.mirror import MirrorTest, facing_deviation_rad, mirror_evidence, mirror_rotation
+from f2f_track.mirror import MirrorTest, facing_deviation_rad, mirror_evidence, mirror_rotation, template_from_shape
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 from f2f_track.stereo import triangulate
@@ -43,9 +43,9 @@ def test_points_in_the_chest_plane_keep_their_image_and_swap_their_depths():
     assert P[2] - c[2] == pytest.approx(-(P_m[2] - c[2]))
 
 
-def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15):
+def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15, body=SHAPE, template=SHAPE):
     rng = np.random.default_rng(seed)
-    P = T_truth[:3, 3] + SHAPE @ T_truth[:3, :3].T
+    P = T_truth[:3, 3] + body @ T_truth[:3, :3].T
     left, right = project_stereo(rig, P)
     total = 0.0
     for _ in range(frames):
@@ -54,7 +54,7 @@ def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15):
         rn[:, :2] += rng.normal(0, sigma_px, (6, 2))
         pts = triangulate(rig, ln, rn)
         sigma = np.full(6, sigma_px * rig.rectification.f_px / rig.left.K[0, 0])
-        total += mirror_evidence(T_estimate, SHAPE, rig.rectification, pts.uv_rect_left, pts.uv_rect_right, sigma,
+        total += mirror_evidence(T_estimate, template, rig.rectification, pts.uv_rect_left, pts.uv_rect_right, sigma,
                                  np.full(6, 0.02))  # fmt: skip
     return total
 
@@ -81,3 +81,29 @@ def test_the_bounded_ratio_turns_within_a_bound_and_says_ambiguous_only_when_it_
     test = MirrorTest()
     assert test.ambiguous(T) and not test.ambiguous(canonical_body2cam("upright_facing", 3.5))
     assert facing_deviation_rad(T) == pytest.approx(np.radians(35.0))
+
+
+def _real_proportions() -> np.ndarray:
+    """A body unlike the survey's mean: hip joints 0.17 m apart, the neck joint 0.1 m above the
+    shoulders (what motion-capture skeletons give)."""
+    S = SHAPE.copy()
+    S[4:, 0] *= 0.17 / (S[5, 0] - S[4, 0])
+    S[1, 1] -= 0.1
+    return S
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize(("pose", "axis", "deg"), [("upright_facing", 1, 35.0), ("upright_away", 0, 20.0),
+                                                   ("prone_facing", 0, 20.0)])  # fmt: skip
+def test_the_estimates_own_proportions_with_anatomical_depths_back_the_true_turn_of_a_real_body(paper_rig, seed, pose,
+                                                                                          axis, deg):  # fmt: skip
+    body = _real_proportions()
+    template = template_from_shape(body, SHAPE)
+    np.testing.assert_allclose(template[1:, :2], body[1:, :2])  # the body's own chest-plane geometry
+    np.testing.assert_allclose(template[:, 2] - template[1, 2], SHAPE[:, 2] - SHAPE[1, 2])  # depths: anatomy
+    assert template[0, 1] == body[0, 1] and template[0, 0] == pytest.approx(body[1, 0] + SHAPE[0, 0] - SHAPE[1, 0])
+    T = _turned(pose, axis, deg, 2.5)
+    T_mirror = T.copy()
+    T_mirror[:3, :3] = mirror_rotation(T[:3, :3], T[:3, 3])
+    assert _evidence(paper_rig, T, T, 2.0, seed, body=body, template=template) > 6.0
+    assert _evidence(paper_rig, T, T_mirror, 2.0, seed, body=body, template=template) < -6.0

@@ -65,11 +65,12 @@ def test_tracker_in_the_loop_at_2px_with_and_without_camera_motion(paper_rig):
 
 
 def test_a_track_started_in_the_mirrored_turn_is_found_out_and_restarted(paper_rig):
-    """At 10 px and 3.5 m the first initialisation of this seed picks the mirrored turn (70
-    degrees off, when written); the mirror test holds the turn, re-initialises (after 4.5 s when
-    written), and the estimate comes right before the robot has turned far the wrong way."""
+    """At 10 px and 3.5 m the first initialisation of this seed picks the mirrored turn (83
+    degrees off, when written; seeds 1-15 give one such start since the symmetry prior); the
+    mirror test holds the turn, re-initialises, and the estimate comes right before the robot has
+    turned far the wrong way."""
     spec = ServoSpec(duration_s=12.0, detector=DetectorModel(sigma_px=10.0), camera_motion="odometry")
-    run = run_servo("tracker", paper_rig, spec, seed=1)
+    run = run_servo("tracker", paper_rig, spec, seed=9)
     first = np.flatnonzero(np.isfinite(run.est_facing_err_deg))[0]
     assert run.est_facing_err_deg[first] > 45.0  # started in the mirror
     assert run.stats["mirror_flips"] >= 1
