@@ -28,11 +28,20 @@ over its mirror: positive when the images back the estimate.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["mirror_rotation", "mirror_evidence", "template_from_shape", "MirrorTest", "facing_deviation_rad"]
+from f2f_track.keypoints import NECK, NOSE_BRIDGE
+
+__all__ = [
+    "mirror_rotation",
+    "mirror_evidence",
+    "template_from_shape",
+    "MirrorThresholds",
+    "MirrorTest",
+    "facing_deviation_rad",
+]
 
 _CAP_SIGMAS = 3.0
 
@@ -67,9 +76,9 @@ def template_from_shape(shape_body, anatomy_body) -> np.ndarray:
     anatomy_body = np.asarray(anatomy_body, dtype=np.float64)
     template = shape_body.copy()
     # depths from anatomy, relative to the neck: the wrong turn's graph adapts them to fit
-    template[:, 2] = shape_body[1, 2] + anatomy_body[:, 2] - anatomy_body[1, 2]
+    template[:, 2] = shape_body[NECK, 2] + anatomy_body[:, 2] - anatomy_body[NECK, 2]
     # the nose bridge on the midline; its height the estimate's own (both turns see it)
-    template[0, 0] = shape_body[1, 0] + anatomy_body[0, 0] - anatomy_body[1, 0]
+    template[NOSE_BRIDGE, 0] = shape_body[NECK, 0] + anatomy_body[NOSE_BRIDGE, 0] - anatomy_body[NECK, 0]
     return template
 
 
@@ -123,35 +132,43 @@ def facing_deviation_rad(body2cam: np.ndarray) -> float:
     return float(np.arccos(np.clip(R[:, 2] @ to_camera, -1.0, 1.0)))
 
 
-@dataclass
-class MirrorTest:
-    """The accumulated evidence ``log_ratio`` of one track (a new track: a new test).
-
-    ``tau_s``: forgetting time; the turn is ``ambiguous`` while ``log_ratio < ambiguous_below``
-    and the body is turned more than ``min_deviation_rad`` from facing the camera (near facing,
-    the mirror is near facing too, and servoing on either is safe); ``mirrored`` once
-    ``log_ratio < flip_below``: the data back the mirror pose. The ratio is held within
-    ``+-bound`` (a bounded sequential test): however long the estimate was right, a turn into the
-    mirror is seen after about ``bound - flip_below`` of contrary evidence, a second or two.
-    """
+@dataclass(frozen=True)
+class MirrorThresholds:
+    """The test's settings. ``tau_s``: forgetting time; the turn is ``ambiguous`` while the ratio
+    is below ``ambiguous_below`` and the body is turned more than ``min_deviation_rad`` from
+    facing the camera (near facing, the mirror is near facing too, and servoing on either is
+    safe); ``mirrored`` below ``flip_below``: the data back the mirror pose. The ratio is held
+    within ``+-bound`` (a bounded sequential test): however long the estimate was right, a turn
+    into the mirror is seen after about ``bound - flip_below`` of contrary evidence, a second or
+    two. The tracker's ``MirrorConfig`` is these plus how often to score, checked."""
 
     tau_s: float = 3.0
     ambiguous_below: float = 3.0
     flip_below: float = -6.0
     min_deviation_rad: float = math.radians(10.0)
     bound: float = 20.0
+
+
+@dataclass
+class MirrorTest:
+    """The accumulated evidence ``log_ratio`` of one track (a new track: a new test), under
+    ``settings``."""
+
+    settings: MirrorThresholds = field(default_factory=MirrorThresholds)
     log_ratio: float = 0.0
     last_t_s: float | None = None
 
     def add(self, t_s: float, evidence: float) -> None:
+        s = self.settings
         if self.last_t_s is not None:
-            self.log_ratio *= math.exp(-max(t_s - self.last_t_s, 0.0) / self.tau_s)
-        self.log_ratio = min(max(self.log_ratio + evidence, -self.bound), self.bound)
+            self.log_ratio *= math.exp(-max(t_s - self.last_t_s, 0.0) / s.tau_s)
+        self.log_ratio = min(max(self.log_ratio + evidence, -s.bound), s.bound)
         self.last_t_s = t_s
 
     def ambiguous(self, body2cam: np.ndarray) -> bool:
-        return self.log_ratio < self.ambiguous_below and facing_deviation_rad(body2cam) > self.min_deviation_rad
+        s = self.settings
+        return self.log_ratio < s.ambiguous_below and facing_deviation_rad(body2cam) > s.min_deviation_rad
 
     @property
     def mirrored(self) -> bool:
-        return self.log_ratio < self.flip_below
+        return self.log_ratio < self.settings.flip_below

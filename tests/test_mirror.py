@@ -10,7 +10,14 @@ import pytest
 
 from f2f_track.anthropometry import mean_shape
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.mirror import MirrorTest, facing_deviation_rad, mirror_evidence, mirror_rotation, template_from_shape
+from f2f_track.mirror import (
+    MirrorTest,
+    MirrorThresholds,
+    facing_deviation_rad,
+    mirror_evidence,
+    mirror_rotation,
+    template_from_shape,
+)
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 from f2f_track.stereo import triangulate
@@ -69,7 +76,7 @@ def test_a_second_of_10px_detections_backs_the_true_turn(paper_rig, seed):
 
 
 def test_the_bounded_ratio_turns_within_a_bound_and_says_ambiguous_only_when_it_matters():
-    test = MirrorTest(tau_s=3.0, ambiguous_below=3.0, flip_below=-6.0, bound=20.0)
+    test = MirrorTest(MirrorThresholds(tau_s=3.0, ambiguous_below=3.0, flip_below=-6.0, bound=20.0))
     for k in range(100):
         test.add(k * 0.1, 5.0)
     assert test.log_ratio == 20.0

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 
 from f2f_track.body import check_standoff
+from f2f_track.mirror import MirrorThresholds
 from f2f_track.stereo import MAX_EPIPOLAR_RAD
 
 __all__ = [
@@ -216,17 +217,13 @@ class LifecycleConfig:
 
 
 @dataclass(frozen=True)
-class MirrorConfig:
+class MirrorConfig(MirrorThresholds):
     """The mirror test (:mod:`f2f_track.mirror`): the log-likelihood ratio of the estimated turn
     over its mirror, forgotten over ``tau_s``, held within ``+-bound``; ``ambiguous`` below
     ``ambiguous_below`` while the body is turned more than ``min_deviation_rad`` from facing; a
-    re-initialisation below ``flip_below``; scored every ``every`` frames."""
+    re-initialisation below ``flip_below`` (:class:`~f2f_track.mirror.MirrorThresholds`); scored
+    every ``every`` frames."""
 
-    tau_s: float = 3.0
-    ambiguous_below: float = 3.0
-    flip_below: float = -6.0
-    min_deviation_rad: float = math.radians(10.0)
-    bound: float = 20.0
     every: int = 3
 
     def __post_init__(self):

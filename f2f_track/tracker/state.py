@@ -84,8 +84,8 @@ def _known_accumulator(known: bool) -> MotionAccumulator:
 
 def new_track(config: TrackerConfig) -> TrackState:
     """A fresh track with its own smoother and mirror test."""
-    sm, mc = config.smoother, config.mirror
+    sm = config.smoother
     return TrackState(
         smoother=BlockFixedLagSmoother(sm.lag_s, sm.block_s, sm.relinearize_threshold),
-        mirror=MirrorTest(mc.tau_s, mc.ambiguous_below, mc.flip_below, mc.min_deviation_rad, mc.bound),
+        mirror=MirrorTest(config.mirror),
     )
