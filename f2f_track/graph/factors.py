@@ -173,9 +173,20 @@ def symmetry_error(neck, ls, rs, lh, rh, sigma_rad: float, sigma_m: float):
     return r, J
 
 
-def symmetry_factor(torso_keys, sigma_rad: float, sigma_m: float) -> gtsam.CustomFactor:
-    """:func:`symmetry_error` as a factor on the torso keys (neck, ls, rs, lh, rh)."""
+def symmetry_factor(torso_keys, sigma_rad: float, sigma_m: float, at=None) -> gtsam.NonlinearFactor:
+    """:func:`symmetry_error` as a factor on the torso keys (neck, ls, rs, lh, rh).
+
+    ``at`` (5, 3): linearise it there once and hold it as a ``LinearContainerFactor`` (as
+    :func:`second_difference_factor`), which iSAM2 evaluates in C++: the Python factor is
+    called at every relinearisation of its epoch (measured: +0.05 ms median and +0.7 ms p99
+    per update). The shape moves millimetres within an epoch, so the first order holds."""
     torso_keys = list(torso_keys)
+    if at is not None:
+        point = gtsam.Values()
+        for k, p in zip(torso_keys, np.asarray(at, dtype=np.float64), strict=True):
+            point.insert(k, p)
+        exact = symmetry_factor(torso_keys, sigma_rad, sigma_m)
+        return gtsam.LinearContainerFactor(exact.linearize(point), point)
 
     def error(this: gtsam.CustomFactor, values: gtsam.Values, jacobians):
         r, J = symmetry_error(*(values.atPoint3(k) for k in torso_keys), sigma_rad, sigma_m)

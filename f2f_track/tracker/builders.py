@@ -172,24 +172,25 @@ def torso_length_prior(cfg: ShapeConfig, key: int) -> gtsam.NonlinearFactor:
     return gtsam.PriorFactorVector(key, np.array([float(stats.mean[2])]), model)
 
 
-def symmetry_factors(cfg: ShapeConfig, epoch: int) -> list:
-    """An epoch's torso bilaterally symmetric (:func:`f2f_track.graph.factors.symmetry_error`);
-    none where ``cfg`` turns it off. Per epoch, not once per track: unlike the survey's ratios,
-    symmetry is a fact of this diver's body, and it holds where the data are weakest (each
-    side's depth) at every epoch."""
+def symmetry_factors(cfg: ShapeConfig, epoch: int, landmarks: np.ndarray) -> list:
+    """An epoch's torso bilaterally symmetric (:func:`f2f_track.graph.factors.symmetry_error`),
+    linearised at the shape it starts from (``landmarks``, 6 x 3, model frame); none where
+    ``cfg`` turns it off. Per epoch, not once per track: unlike the survey's ratios, symmetry is
+    a fact of this diver's body, and it holds where the data are weakest (each side's depth) at
+    every epoch."""
     if not cfg.symmetric:
         return []
     torso = [keys.landmark(epoch, k) for k in range(1, N_KEYPOINTS)]
-    return [factors.symmetry_factor(torso, cfg.symmetry_sigma_rad, cfg.symmetry_sigma_m)]
+    return [factors.symmetry_factor(torso, cfg.symmetry_sigma_rad, cfg.symmetry_sigma_m, at=landmarks[1:])]
 
 
-def epoch_link_factors(cfg: ShapeConfig, prev_epoch: int, epoch: int, dt_s: float) -> list:
+def epoch_link_factors(cfg: ShapeConfig, prev_epoch: int, epoch: int, dt_s: float, landmarks: np.ndarray) -> list:
     """The torso keypoints of a new epoch, a random walk from the previous epoch's, and the new
     epoch's symmetry."""
     sigma = cfg.torso_drift_m_per_sqrt_s * np.sqrt(dt_s) + 1e-6
     model = noise.point_random_walk(sigma)
     return [gtsam.BetweenFactorPoint3(keys.landmark(prev_epoch, k), keys.landmark(epoch, k), np.zeros(3), model)
-            for k in range(1, N_KEYPOINTS)] + symmetry_factors(cfg, epoch)  # fmt: skip
+            for k in range(1, N_KEYPOINTS)] + symmetry_factors(cfg, epoch, landmarks)  # fmt: skip
 
 
 def body_priors(cfg: ShapeConfig, ratios: tuple[RatioPrior, ...], landmarks: np.ndarray, epoch: int, i: int,
@@ -212,4 +213,4 @@ def body_priors(cfg: ShapeConfig, ratios: tuple[RatioPrior, ...], landmarks: np.
     tails = noise.robust(gtsam.noiseModel.Unit.Create(1), cfg.ratio_kernel, 1.0)
     out += [factors.ratio_factor(keypoint_key(r.i, i, epoch), keypoint_key(r.j, i, epoch), s, r.mean,
                                  r.std * cfg.ratio_spread, tails) for r in ratios]  # fmt: skip
-    return out + symmetry_factors(cfg, epoch)
+    return out + symmetry_factors(cfg, epoch, landmarks)

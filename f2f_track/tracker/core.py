@@ -284,7 +284,7 @@ class Tracker:
         prev, tr.epoch = tr.epoch, self._keys.next_epoch()
         for k in range(1, N_KEYPOINTS):
             values.insert(keys.landmark(tr.epoch, k), tr.landmarks[k])
-        for f in builders.epoch_link_factors(self.config.shape, prev, tr.epoch, t_s - tr.epoch_t):
+        for f in builders.epoch_link_factors(self.config.shape, prev, tr.epoch, t_s - tr.epoch_t, tr.landmarks):
             graph.add(f)
         tr.epoch_t = t_s
 

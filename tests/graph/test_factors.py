@@ -76,6 +76,20 @@ def test_a_symmetric_torso_has_no_symmetry_residual_and_a_tilted_hip_line_has():
     assert np.hypot(*r[:3][[0, 2]]) == pytest.approx(np.sin(np.arctan2(0.1, 0.28)) / 0.1, rel=0.05)
 
 
+def test_the_linearised_symmetry_factor_is_the_exact_one_to_first_order(rng):
+    keys_ = [landmark(0, k) for k in range(1, 6)]
+    P = np.array([[0, -0.14, 0.0], [-0.2, -0.12, -0.03], [0.2, -0.12, -0.03], [-0.14, 0.38, -0.02],
+                  [0.14, 0.38, -0.02]]) + rng.normal(0, 0.02, (5, 3))  # fmt: skip
+    exact, held = factors.symmetry_factor(keys_, 0.1, 0.02), factors.symmetry_factor(keys_, 0.1, 0.02, at=P)
+    values = gtsam.Values()
+    for k, p in zip(keys_, P, strict=True):
+        values.insert(k, p)
+    assert held.error(values) == pytest.approx(exact.error(values), rel=1e-9)
+    for k, p in zip(keys_, P + rng.normal(0, 0.002, (5, 3)), strict=True):  # what an epoch moves
+        values.update(k, p)
+    assert held.error(values) == pytest.approx(exact.error(values), rel=0.05)
+
+
 def test_symmetry_gives_the_depths_the_images_cannot(rng):
     """Five torso points whose image-plane coordinates (x, y) are known to 1 mm and depths (z)
     to 0.3 m: with the symmetry factor the solved depths are left-right symmetric."""
