@@ -91,20 +91,23 @@ def twist_change_whitener(rot_accel: float, trans_accel: float, adjoint_inv: np.
     return np.linalg.inv(np.linalg.cholesky(cov))
 
 
+_JITTER = np.eye(6) * 1e-12
+
+
 def motion_whiteners(rot_accel: float, trans_accel: float, adjoint: np.ndarray, dt1: float, dt2: float, extra1,
                      extra2, slow_rot_sigma_rad: float, slow_trans_sigma_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Both whitening matrices of a second-difference factor that carries the slow-diver prior,
     in one batched Cholesky and inverse: :func:`twist_change_whitener` with both extras and
     the slow-diver prior's (:func:`pose_random_walk`'s covariance with ``extra2``, whitened).
     ``adjoint`` is ``Ad(camL2model^-1)``."""
-    S = np.r_[np.full(3, rot_accel**2), np.full(3, trans_accel**2)] * ((dt1 + dt2) / 3.0)
-    slow = np.r_[np.full(3, slow_rot_sigma_rad**2), np.full(3, slow_trans_sigma_m**2)]
-    covs = np.empty((2, 6, 6))
-    covs[0] = (adjoint * S) @ adjoint.T + np.eye(6) * 1e-12
+    k = (dt1 + dt2) / 3.0
+    diag = np.array([[rot_accel**2 * k] * 3 + [trans_accel**2 * k] * 3,
+                     [slow_rot_sigma_rad**2] * 3 + [slow_trans_sigma_m**2] * 3])  # fmt: skip
+    covs = (adjoint * diag[:, None, :]) @ adjoint.T + _JITTER  # both at once, (2, 6, 6)
     if extra1 is not None:
         covs[0] += np.asarray(extra1) / dt1**2
     covs[0] += np.asarray(extra2) / dt2**2
-    covs[1] = (adjoint * slow) @ adjoint.T + np.eye(6) * 1e-12 + extra2
+    covs[1] += extra2
     W = np.linalg.inv(np.linalg.cholesky(covs))
     return W[0], W[1]
 
