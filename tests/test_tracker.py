@@ -275,3 +275,20 @@ def test_epoch_timestamps_give_the_same_track(paper_rig, clean_scenario):
     assert [e is None for e in runs[0]] == [e is None for e in runs[1]]
     diff = max(np.abs(a.setpoint_px - b.setpoint_px).max() for a, b in zip(*runs, strict=True) if a is not None)
     assert diff < 1e-3
+
+
+def test_a_mirror_flip_the_frames_do_not_back_is_refused(paper_rig, monkeypatch):
+    """A template that scores every frame for the mirror (as the survey's shape did for real
+    bodies' own proportions) makes the tracker try the flip; the recent frames, solved afresh,
+    fit the true turn better (or have no other), so the track goes on in the true turn."""
+    import f2f_track.tracker.core as core
+
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0, yaw=lambda t: 0.6 + 0.0 * t)
+    sc = make_scenario(spec, paper_rig, DetectorModel(sigma_px=2.0), seed=1)  # turned 34 degrees
+    monkeypatch.setattr(core, "mirror_evidence", lambda *args: -10.0)
+    tracker = Tracker(paper_rig, sigma_px=2.0)
+    est = _run(tracker, sc)
+    assert tracker.stats["mirror_flips_refused"] >= 10 and tracker.stats["initializations"] <= 2
+    rot = np.array([rotation_error_deg(e.body2cam[:3, :3], sc.body2cam[j][:3, :3])
+                    for j, e in enumerate(est) if e is not None and sc.t_s[j] > 1.0])  # fmt: skip
+    assert rot.max() < 30.0 and np.median(rot) < 10.0  # never turned into the mirror (68 degrees off)

@@ -365,17 +365,30 @@ class Tracker:
     def _flip(self, frame: Frame, rejected: Estimate) -> Estimate:
         """The images back the mirror of the estimated turn: start the track again at once, from
         the last ``init_window_s`` of frames and the template (not the shape learned in the wrong
-        turn), taking a solution that is not the rejected turn where there is one; else the next
-        frames re-initialise."""
-        self.stats["mirror_flips"] += 1
-        log.info("t=%.3f s: the images back the mirrored turn (%.1f); re-initialising", frame.t_s,
-                 self.track.mirror.log_ratio)  # fmt: skip
+        turn), taking a solution that is not the rejected turn. Unless those frames, solved afresh
+        in the whole model, have no such solution or fit the rejected turn better: the template's
+        evidence was then the body's own proportions or articulation, not the turn, and the track
+        goes on with its evidence cleared (``stats["mirror_flips_refused"]``). Without the frames
+        to solve (fewer than two kept, or not the current one), the next frames re-initialise."""
+        log_ratio = self.track.mirror.log_ratio
         recent = self.track.recent
+        kept, learned = self.track, self.memory.learned
         self._new_track(keep_shape=False)
         if len(recent) < 2 or recent[-1][0] is not frame:
+            self.stats["mirror_flips"] += 1
             return rejected
         self.track.init_buffer = [(f, p, m if n else None) for n, (f, p, m) in enumerate(recent)]
-        i = self._initialize(frame, avoid_R_body2cam=rejected.body2cam[:3, :3])
+        i, fits_best = self._initialize(frame, avoid_R_body2cam=rejected.body2cam[:3, :3])
+        if not fits_best:
+            self.track, self.memory.learned = kept, learned
+            kept.mirror.log_ratio = 0.0
+            self.stats["initializations"] -= 1  # no new track after all
+            self.stats["mirror_flips_refused"] += 1
+            log.info("t=%.3f s: the images back the mirrored turn (%.1f), the frames this one; kept", frame.t_s,
+                     log_ratio)  # fmt: skip
+            return rejected
+        self.stats["mirror_flips"] += 1
+        log.info("t=%.3f s: the images back the mirrored turn (%.1f); re-initialised", frame.t_s, log_ratio)
         return self._finish(frame.t_s, "initializing", i, ())
 
     def _last_lost(self, t_s: float) -> Estimate | None:
@@ -398,13 +411,15 @@ class Tracker:
         if len(tr.init_buffer) < 2 or span < cfg.init_window_s:
             self._record(frame.t_s, None, "initializing", ())
             return self._last_lost(frame.t_s)
-        i = self._initialize(frame)
+        i, _ = self._initialize(frame)
         return self._finish(frame.t_s, "initializing", i, ())
 
-    def _initialize(self, current: Frame, avoid_R_body2cam: np.ndarray | None = None) -> int:
+    def _initialize(self, current: Frame, avoid_R_body2cam: np.ndarray | None = None) -> tuple[int, bool]:
         """Batch-solve the buffered frames and seed the smoother with the best candidate's
         solution (:mod:`f2f_track.tracker.init`); with ``avoid_R_body2cam``, the best whose body
-        frame at the last frame is more than 30 degrees from it, where there is one."""
+        frame at the last frame is more than 30 degrees from it, where there is one. Returns the
+        last frame's index and whether such a solution was found and no avoided one fitted
+        better."""
         cfg, tr = self.config, self.track
         buffer, tr.init_buffer = tr.init_buffer, []
         learned = self.memory.learned
@@ -437,7 +452,7 @@ class Tracker:
                 R = v.atPose3(keys.pose(last)).inverse().matrix()[:3, :3] @ body_frame(L)[:3, :3]
                 return rotation_error_deg(R, avoid_R_body2cam) > 30.0
 
-        graph, values = solve_window(window, candidates, cfg.motion, cfg.lifecycle.init_iterations, accept)
+        graph, values, best = solve_window(window, candidates, cfg.motion, cfg.lifecycle.init_iterations, accept)
         t_last = poses[-1][1]
         tr.prev = poses[-2] if cfg.motion.motion_model == "constant_velocity" else None
         tr.last = poses[-1]
@@ -453,7 +468,7 @@ class Tracker:
             self._record(t, i, "initializing", ())
         self.stats["initializations"] += 1
         log.info("t=%.3f s: initialised from %d frames (%d candidate poses)", t_last, len(buffer), len(candidates))
-        return poses[-1][0]
+        return poses[-1][0], best
 
     # ---- estimate out -----------------------------------------------------------------------
 

@@ -75,8 +75,9 @@ class InitWindow(NamedTuple):
 
 def solve_window(window: InitWindow, candidates: list[gtsam.Pose3], motion_cfg, iterations: int, accept=None):
     """Solve the window from each candidate (Levenberg-Marquardt, at most ``iterations``);
-    returns ``(graph, values)`` of the lowest final error, the motion priors included, among the
-    solutions ``accept(values)`` takes (all if it takes none, or if None)."""
+    returns ``(graph, values, best)`` of the lowest final error, the motion priors included, among
+    the solutions ``accept(values)`` takes (all if it takes none, or if None); ``best``: it took
+    one, and no solution it refused fits better."""
     params = gtsam.LevenbergMarquardtParams()
     params.setMaxIterations(iterations)
     solutions = []
@@ -92,5 +93,6 @@ def solve_window(window: InitWindow, candidates: list[gtsam.Pose3], motion_cfg, 
         result = gtsam.LevenbergMarquardtOptimizer(full, start, params).optimize()
         solutions.append((full.error(result), full, result))
     solutions.sort(key=lambda s: s[0])
-    taken = [s for s in solutions if accept is None or accept(s[2])] or solutions
-    return taken[0][1], taken[0][2]
+    accepted = [s for s in solutions if accept is None or accept(s[2])]
+    taken = accepted or solutions
+    return taken[0][1], taken[0][2], bool(accepted) and accepted[0] is solutions[0]
