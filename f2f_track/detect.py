@@ -27,6 +27,7 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import DetectorError
+from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
 
 __all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path"]
@@ -226,7 +227,7 @@ class KeypointDetector:
         if not model_path.is_file():
             raise DetectorError(f"{model_path}: no such model file")
         try:
-            card = ModelCard.from_dict(yaml.safe_load(cpath.read_text(encoding="utf-8")), str(cpath))
+            card = ModelCard.from_dict(load_yaml(cpath.read_text(encoding="utf-8")), str(cpath))
         except OSError as exc:
             raise DetectorError(f"{cpath}: cannot read the model card ({exc})") from None
         except yaml.YAMLError as exc:

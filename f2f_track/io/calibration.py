@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from f2f_track.errors import CalibrationError
+from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.rig import StereoRig
 
 __all__ = ["detect_format", "load_rig", "save_rig", "FORMATS"]
@@ -34,7 +35,7 @@ def read_text(path: Path) -> str:
 
 def parse_yaml(path: Path, text: str):
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
         raise CalibrationError(f"not valid YAML: {exc}", source=str(path)) from None
 

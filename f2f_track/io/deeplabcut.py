@@ -3,8 +3,9 @@
 A DeepLabCut CSV has three header rows, ``scorer`` / ``bodyparts`` / ``coords`` (a fourth,
 ``individuals``, after ``scorer`` in multi-animal projects), then one row per video frame: the
 frame index, then ``x, y, likelihood`` per bodypart (``x, y`` only in labelled data; empty cells
-are missing). The H5 holds the same table as a pandas DataFrame under ``df_with_missing``
-(reading it needs pandas and PyTables: ``pip install f2f_track[h5]``). See ../shared/FORMATS.md.
+are missing). The H5 holds the same table as a pandas DataFrame under ``df_with_missing``,
+read with h5py and no code run from the file (``pip install f2f_track[h5]``;
+:mod:`f2f_track.io.pandas_hdf5`). docs/log_format.md has the formats.
 
 Pixels are those of the analysed video: raw (distorted) pixels of that camera, as the log wants.
 """
@@ -20,6 +21,8 @@ import numpy as np
 
 from f2f_track.errors import KeypointError, LogFormatError
 from f2f_track.io.log import Log
+from f2f_track.io.pandas_hdf5 import read_pandas_hdf5
+from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
 from f2f_track.rig import StereoRig
 
@@ -154,32 +157,23 @@ def write_dlc_csv(path, bodyparts, xyl, scorer: str = "DLC_resnet50_f2f_track") 
 
 
 def read_dlc_h5(path, individual: str | None = None) -> DLCTable:
-    """Read a DeepLabCut H5 (pandas ``df_with_missing``); same checks as :func:`read_dlc_csv`."""
+    """Read a DeepLabCut H5 (a pandas frame, ``df_with_missing``); same checks as
+    :func:`read_dlc_csv`. Read with :func:`f2f_track.io.pandas_hdf5.read_pandas_hdf5`, which runs
+    no code from the file (``pandas.read_hdf`` unpickles); an object column is refused."""
     path = Path(path)
-    try:
-        import pandas as pd
-    except ImportError:
-        raise LogFormatError(f"{path}: reading DeepLabCut .h5 needs pandas and PyTables "
-                             "(pip install 'f2f_track[h5]'); or export CSV from DeepLabCut") from None  # fmt: skip
-    try:
-        df = pd.read_hdf(path)
-    except Exception as exc:  # pandas/PyTables raise many kinds; all mean "not a readable DLC table"
-        raise LogFormatError(f"{path}: cannot read as a pandas HDF5 table ({exc})") from None
-    levels = list(df.columns.names)
+    frame = read_pandas_hdf5(path)
+    levels = frame.names
     if "bodyparts" not in levels or "coords" not in levels:
         raise LogFormatError(f"{path}: columns are {levels}, expected levels scorer, bodyparts, coords")
-    header = {"scorer": ["scorer", *map(str, df.columns.get_level_values("scorer"))]}
+    level = {name: [c[levels.index(name)] for c in frame.columns] for name in levels}
+    header = {"scorer": ["scorer", *level.get("scorer", [""] * len(frame.columns))]}
     if "individuals" in levels:
-        header["individuals"] = ["individuals", *map(str, df.columns.get_level_values("individuals"))]
-    header["bodyparts"] = ["bodyparts", *map(str, df.columns.get_level_values("bodyparts"))]
-    header["coords"] = ["coords", *map(str, df.columns.get_level_values("coords"))]
+        header["individuals"] = ["individuals", *level["individuals"]]
+    header["bodyparts"] = ["bodyparts", *level["bodyparts"]]
+    header["coords"] = ["coords", *level["coords"]]
     starts, names = _columns(header, path, individual)
     width = 3 if "likelihood" in header["coords"] else 2
-    try:
-        values = df.to_numpy(dtype=np.float64)
-        frames = np.asarray(df.index, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise LogFormatError(f"{path}: non-numeric values ({exc})") from None
+    values, frames = frame.values, frame.index
     if (np.diff(frames) <= 0).any():
         bad = int(np.flatnonzero(np.diff(frames) <= 0)[0]) + 1
         raise LogFormatError(f"{path}: row {bad}: frame index {frames[bad]} does not increase")
@@ -236,7 +230,7 @@ def parse_bodypart_map(spec) -> dict[str, str]:
         import yaml
 
         try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8"))
+            data = load_yaml(path.read_text(encoding="utf-8"))
         except (OSError, yaml.YAMLError) as exc:
             raise LogFormatError(f"{path}: cannot read the bodypart map ({exc})") from None
         if not isinstance(data, dict):
