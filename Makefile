@@ -12,7 +12,7 @@ $(BIN)/.installed: pyproject.toml
 	touch $@
 
 demo: $(BIN)/.installed
-	$(BIN)/f2f-track demo
+	$(BIN)/f2f-track demo --force
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest

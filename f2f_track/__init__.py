@@ -4,7 +4,15 @@ Conventions (frames, units, keypoint order, pixel spaces, covariance order): doc
 """
 
 from f2f_track.camera import Camera
-from f2f_track.errors import CalibrationError, DetectorError, F2FError, GeometryError, KeypointError, LogFormatError
+from f2f_track.errors import (
+    CalibrationError,
+    DetectorError,
+    F2FError,
+    GeometryError,
+    KeypointError,
+    LogFormatError,
+    OutputError,
+)
 from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
 from f2f_track.ibvs import IBVSCommand, ibvs_command, ibvs_twist, interaction_matrix
 from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
@@ -40,4 +48,5 @@ __all__ = [
     "GeometryError",
     "LogFormatError",
     "DetectorError",
+    "OutputError",
 ]

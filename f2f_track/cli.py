@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from f2f_track.errors import F2FError
+from f2f_track.io.outputs import atomic_image, atomic_text, check_output_folder, check_outputs
 
 __all__ = ["main"]
 
@@ -87,6 +88,14 @@ def _replay_one(log, rig, args, out_dir) -> None:
         print(f"wrote {', '.join(p.name for p in written)} to {out_dir}")
 
 
+def _check_replay_outputs(args, out_dir, inputs) -> None:
+    from f2f_track.replay import output_names
+
+    if out_dir is not None:
+        check_output_folder(out_dir, output_names(args.methods, not getattr(args, "no_plots", False)), inputs,
+                            args.force)  # fmt: skip
+
+
 def _replay(args) -> None:
     from f2f_track.errors import LogFormatError
     from f2f_track.io.deeplabcut import import_dlc_pair
@@ -94,6 +103,7 @@ def _replay(args) -> None:
 
     if (args.log is None) == (args.dlc is None):
         raise LogFormatError("give a LOG or --dlc LEFT RIGHT, not both")
+    _check_replay_outputs(args, args.out, [args.log, *(args.dlc or ()), args.reference, args.timestamps])
     if args.log is not None:
         log = read_log(args.log)
     else:
@@ -110,6 +120,7 @@ def _import_dlc(args) -> None:
     from f2f_track.io.deeplabcut import import_dlc_pair
     from f2f_track.io.log import write_log
 
+    check_outputs([args.out], [args.left, args.right, args.timestamps, *(args.rig or ())], args.force)
     rig = _load_rig(args.rig) if args.rig is not None else None
     log = import_dlc_pair(args.left, args.right, args.bodyparts, args.rate_hz, args.timestamps, rig=rig)
     write_log(args.out, log)
@@ -123,6 +134,9 @@ def _simulate(args) -> None:
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
+    names = ([f"{args.bvh.stem}_{pose}.jsonl" for pose in args.pose] if args.bvh is not None
+             else [f"{name}.jsonl" for name in args.scenarios or list(SCENARIOS)])  # fmt: skip
+    check_output_folder(args.out, names, [args.bvh, *(args.rig or ())], args.force)
     rig = _load_rig(args.rig)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.bvh is not None:
@@ -174,6 +188,8 @@ def _track(args) -> None:
     from f2f_track.image_replay import folder_pairs, track_images, video_pairs
     from f2f_track.tracker import Tracker
 
+    check_output_folder(args.out, ["log.jsonl"], [args.left, args.right, args.bag, args.model], args.force)
+    check_outputs([args.overlay_video], [args.left, args.right, args.bag], args.force)
     rig = _load_rig(args.rig)
     detector = KeypointDetector.load(args.model)
     if args.bag is not None:
@@ -205,8 +221,6 @@ def _track(args) -> None:
 def _demo_images(args) -> None:
     import dataclasses
 
-    import cv2
-
     from f2f_track.detect import KeypointDetector
     from f2f_track.image_replay import draw_overlay
     from f2f_track.io.log import write_log
@@ -215,6 +229,9 @@ def _demo_images(args) -> None:
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
     from f2f_track.tracker import Tracker
 
+    out = args.out / f"images_{args.scenario}"
+    _check_replay_outputs(args, out, [args.model])
+    check_output_folder(out, ["log.jsonl"], [args.model], args.force)
     rig = _load_rig(None)
     detector = KeypointDetector.load(args.model)
     spec = dataclasses.replace(SCENARIOS[args.scenario], duration_s=args.duration_s)
@@ -227,7 +244,7 @@ def _demo_images(args) -> None:
     def overlay(j, frame, left, right):
         est = tracker.update(frame.t_s, left, right)
         drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
-        cv2.imwrite(str(out / "overlays" / f"{j:06d}.png"), drawn)
+        atomic_image(out / "overlays" / f"{j:06d}.png", drawn)
         if j % 30 == 0:
             bar("rendered", j, scenario.t_s.size)
 
@@ -251,6 +268,8 @@ def _demo(args) -> None:
         return
     print("f2f_track demo: the shipped logs replayed through the tracker, the Kalman baseline and the per-frame "
           "method (simulated dives with ground truth; `f2f-track simulate` made them)")  # fmt: skip
+    for path in DEMO_LOGS:
+        _check_replay_outputs(args, args.out / path.stem, [path])
     for path in DEMO_LOGS:
         log = read_log(path)
         print()
@@ -380,6 +399,9 @@ def _servo(args) -> None:
 
     from f2f_track.sim.servo import run_servo, summarize_servo
 
+    if args.out is not None:
+        check_output_folder(args.out, ["servo.json", "trajectory.png", "servo_errors.png", "servo_status.png"],
+                            [*(args.rig or ()), args.model], args.force)  # fmt: skip
     rig = _load_rig(args.rig)
     model = None
     if args.images:
@@ -412,7 +434,7 @@ def _servo(args) -> None:
         from f2f_track.plots import servo_figures
 
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "servo.json").write_text(json.dumps({n: vars(s) for n, s in summaries.items()}, indent=1))
+        atomic_text(args.out / "servo.json", json.dumps({n: vars(s) for n, s in summaries.items()}, indent=1))
         for path in servo_figures(runs, args.out):
             print(f"wrote {path}")
 
@@ -435,6 +457,7 @@ def _bench_servo(args) -> None:
             ServoSpec(pose=pose, duration_s=args.duration_s)
     except ValueError as exc:
         _usage_error(str(exc))
+    check_outputs([args.json], [p for paths in args.rig or () for p in paths], args.force)
 
     rigs = {}
     for paths in args.rig or [[Path(_default_rig())]]:
@@ -471,7 +494,8 @@ def _bench_servo(args) -> None:
               f"{v['reference_converged']}, within 10 % {v['within_10pct']} of {v['runs']}, more out of view "
               f"{v['more_out_of_view']}, closest {v['min_distance_m']:.2f} m")  # fmt: skip
     if args.json is not None:
-        args.json.write_text(
+        atomic_text(
+            args.json,
             json.dumps(
                 [
                     {
@@ -496,11 +520,16 @@ def _default_rig():
     return DEFAULT_RIG
 
 
+def _add_force(parser) -> None:
+    parser.add_argument("--force", action="store_true", help="replace outputs that exist (else they are refused)")
+
+
 def _parser_servo(sub) -> None:
     from f2f_track.sim.servo import DIVER_MOTIONS, SERVO_METHODS
 
     sv = sub.add_parser("servo", help="close the loop: a simulated robot driven by each method's IBVS twist")
     _add_rig(sv)
+    _add_force(sv)
     sv.add_argument("--pose", default="upright_facing", help="the diver's canonical pose (f2f_track.sim.poses)")
     sv.add_argument("--motion", default="hover", choices=tuple(DIVER_MOTIONS), help="the diver's own motion")
     sv.add_argument("--methods", nargs="+", dest="servo_methods", default=list(SERVO_METHODS),
@@ -541,6 +570,7 @@ def _parser_bench_servo(sub) -> None:
     bs.add_argument("--duration-s", type=float, default=40.0, help="length of each run, seconds")
     bs.add_argument("--seed", type=int, default=1, help="random seed")
     bs.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
+    _add_force(bs)
     bs.set_defaults(func=_bench_servo)
 
 
@@ -579,6 +609,7 @@ def _parser_demo(sub) -> None:
 
     demo = sub.add_parser("demo", help="replay the shipped logs: the side-by-side table and the plots")
     demo.add_argument("--out", type=Path, default=Path("demo_out"), help="folder for the plots and metrics")
+    _add_force(demo)
     demo.add_argument("--images", action="store_true", help="render a stereo dive, detect keypoints, track")
     demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
     demo.add_argument("--duration-s", type=float, default=10.0, help="with --images: length of the dive, seconds")
@@ -598,6 +629,7 @@ def _parser_replay(sub) -> None:
     rp.add_argument("--reference", type=Path, help="hand-labelled setpoint: six lines 'u_px v_px' (no ground truth)")
     rp.add_argument("--out", type=Path, help="folder for metrics.json, TUM trajectories and PNG plots")
     rp.add_argument("--no-plots", action="store_true", help="with --out: metrics and trajectories only")
+    _add_force(rp)
     _add_replay_options(rp)
     rp.set_defaults(func=_replay)
 
@@ -607,6 +639,7 @@ def _parser_import_dlc(sub) -> None:
     im.add_argument("left", type=Path, help="left camera's DeepLabCut output (.csv or .h5)")
     im.add_argument("right", type=Path, help="right camera's DeepLabCut output (.csv or .h5)")
     im.add_argument("--out", type=Path, required=True, help="log to write (.jsonl)")
+    _add_force(im)
     _add_rig(im)
     _add_dlc_options(im)
     im.set_defaults(func=_import_dlc)
@@ -616,6 +649,7 @@ def _parser_simulate(sub) -> None:
     sim = sub.add_parser("simulate", help="write scenario logs with ground truth")
     sim.add_argument("scenarios", nargs="*", help="scenario names (default: all)")
     sim.add_argument("--out", type=Path, required=True, help="folder; one <scenario>.jsonl each")
+    _add_force(sim)
     _add_rig(sim)
     sim.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
     sim.add_argument("--duration-s", type=float, help="length, seconds (default: the scenario's)")
@@ -647,6 +681,7 @@ def _parser_track(sub) -> None:
     _add_rig(tr)
     tr.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
     tr.add_argument("--out", type=Path, default=Path("track_out"), help="folder for log.jsonl and overlays")
+    _add_force(tr)
     tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")
     tr.add_argument("--overlay-video", type=Path, help="write the overlays as a Motion-JPEG .avi too")
     tr.add_argument("--rate-hz", type=float, default=15.0, help="frame rate of image folders, Hz")
@@ -735,6 +770,9 @@ def main(argv: list[str] | None = None) -> int:
     except F2FError as exc:
         print(f"f2f-track: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # every output is written whole or not at all (f2f_track.io.outputs)
+        print("f2f-track: interrupted; no output left half-written", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -7,7 +7,7 @@ line and exit code 1; anything else keeps its traceback.
 from __future__ import annotations
 
 __all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError",
-           "ImageError", "MotionCaptureError"]  # fmt: skip
+           "ImageError", "MotionCaptureError", "OutputError"]  # fmt: skip
 
 
 class F2FError(Exception):
@@ -59,3 +59,8 @@ class ImageError(F2FError):
 class MotionCaptureError(F2FError, ValueError):
     """A motion-capture take (BVH) or its joint map is malformed; the message names the file and
     the line or joint."""
+
+
+class OutputError(F2FError):
+    """An output cannot be written as asked: it exists (and ``--force`` was not given), it is a
+    symlink, a folder, or one of the inputs; the message names the path."""

@@ -19,6 +19,7 @@ import numpy as np
 from f2f_track.errors import ImageError
 from f2f_track.estimate import Estimate
 from f2f_track.io.log import LogWriter
+from f2f_track.io.outputs import atomic_image
 from f2f_track.rig import StereoRig
 from f2f_track.tracker import Tracker
 
@@ -147,7 +148,7 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
             if overlay is not None or video is not None:
                 drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
                 if overlay is not None:
-                    cv2.imwrite(str(overlay / f"{j:06d}.png"), drawn)
+                    atomic_image(overlay / f"{j:06d}.png", drawn)
                 if video is not None:
                     video.write(drawn)
             if progress is not None and j % 50 == 0:

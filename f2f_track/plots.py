@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.io.outputs import atomic_path
 from f2f_track.keypoints import KEYPOINTS
 
 __all__ = ["replay_figures", "servo_figures"]
@@ -33,8 +34,11 @@ def _pyplot():
 
 def _save(plt, fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=90, format=Path(path).suffix.lstrip(".") or "png")
+    finally:
+        plt.close(fig)
     return path
 
 

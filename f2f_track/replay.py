@@ -16,6 +16,7 @@ import numpy as np
 from f2f_track.errors import LogFormatError
 from f2f_track.evaluation import METHODS, FrameMetrics, Summary, evaluate, rigid_floor_errors, summarize
 from f2f_track.io.log import Log
+from f2f_track.io.outputs import atomic_text
 from f2f_track.io.tum import write_tum
 from f2f_track.keypoints import KEYPOINTS
 from f2f_track.rig import StereoRig
@@ -129,13 +130,22 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
                         settle_s, metrics, summaries, None if log.has_truth else truth, floor)  # fmt: skip
 
 
+REPLAY_FIGURES = ("setpoints.png", "error.png", "status.png")
+
+
+def output_names(methods, plots: bool = True) -> list[str]:
+    """The files :func:`write_outputs` writes for these methods (the batch's with the tracker)."""
+    names = ["metrics.json"] + [f"{m}.tum" for m in methods] + (["tracker_batch.tum"] if "tracker" in methods else [])
+    return names + (list(REPLAY_FIGURES) if plots else [])
+
+
 def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots: bool = True) -> list[Path]:
     """``metrics.json``, one TUM trajectory per method (``<method>.tum``, body2cam) and, with
     ``plots``, the PNG figures of :mod:`f2f_track.plots`. Returns the paths written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "metrics.json"]
-    written[0].write_text(json.dumps(report.to_json(), indent=1), encoding="utf-8")
+    atomic_text(written[0], json.dumps(report.to_json(), indent=1))
     for name, m in report.metrics.items():
         T = np.full((m.t_s.size, 4, 4), np.nan)
         for j, est in enumerate(m.estimates or ()):

@@ -18,6 +18,7 @@ import numpy as np
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
 from f2f_track.io.calibration import field_context
+from f2f_track.io.outputs import atomic_path
 from f2f_track.rig import StereoRig
 
 __all__ = ["load", "save"]
@@ -144,8 +145,14 @@ def _shaped(a: np.ndarray, shape, st: _Storage, name: str) -> np.ndarray:
 
 def save(rig: StereoRig, path: Path) -> None:
     """Write ``M1, D1, M2, D2, R, T``, the rectification ``R1, R2, P1, P2``, the image size and
-    the distortion model. YAML or XML by the file's extension (.yml, .yaml, .xml)."""
-    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    the distortion model. YAML or XML by the file's extension (.yml, .yaml, .xml); whole or not
+    at all (:func:`f2f_track.io.outputs.atomic_path`)."""
+    with atomic_path(path) as tmp:
+        _save(rig, tmp, path)
+
+
+def _save(rig: StereoRig, tmp: Path, path: Path) -> None:
+    fs = cv2.FileStorage(str(tmp), cv2.FILE_STORAGE_WRITE)
     if not fs.isOpened():
         raise CalibrationError("cannot open for writing", source=str(path))
     try:

@@ -21,6 +21,7 @@ import numpy as np
 
 from f2f_track.errors import KeypointError, LogFormatError
 from f2f_track.io.log import Log
+from f2f_track.io.outputs import atomic_path
 from f2f_track.io.pandas_hdf5 import read_pandas_hdf5
 from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
@@ -147,7 +148,7 @@ def write_dlc_csv(path, bodyparts, xyl, scorer: str = "DLC_resnet50_f2f_track") 
     if xyl.ndim != 3 or xyl.shape[1:] != (len(bodyparts), 3):
         raise ValueError(f"expected xyl of shape (N, {len(bodyparts)}, 3), got {xyl.shape}")
     cell = lambda v: "" if np.isnan(v) else repr(float(v))  # noqa: E731
-    with Path(path).open("w", newline="", encoding="utf-8") as f:
+    with atomic_path(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(["scorer", *[scorer] * (3 * len(bodyparts))])
         w.writerow(["bodyparts", *[p for p in bodyparts for _ in range(3)]])

@@ -13,6 +13,7 @@ import gtsam
 import numpy as np
 
 from f2f_track.errors import LogFormatError
+from f2f_track.io.outputs import atomic_text
 
 __all__ = ["write_tum", "read_tum"]
 
@@ -30,7 +31,7 @@ def write_tum(path, t_s, body2cam, comment: str | None = None) -> None:
         q = gtsam.Rot3(M[:3, :3]).toQuaternion()
         quat_xyzw = (q.x(), q.y(), q.z(), q.w())
         lines.append(" ".join(f"{v:.9f}" for v in (t, *M[:3, 3], *quat_xyzw)))
-    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    atomic_text(path, "\n".join(lines) + "\n")
 
 
 def read_tum(path) -> tuple[np.ndarray, np.ndarray]:

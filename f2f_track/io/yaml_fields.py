@@ -13,6 +13,7 @@ import yaml
 
 from f2f_track.errors import CalibrationError
 from f2f_track.io.calibration import parse_yaml, read_text
+from f2f_track.io.outputs import atomic_text
 
 __all__ = ["Doc", "dump"]
 
@@ -78,6 +79,6 @@ class Doc:
 def dump(data, path: Path) -> None:
     """Write plain YAML; floats keep full precision (PyYAML writes repr)."""
     try:
-        path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+        atomic_text(path, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
     except OSError as exc:
         raise CalibrationError(f"cannot write: {exc}", source=str(path)) from None

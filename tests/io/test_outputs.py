@@ -1,0 +1,140 @@
+"""Outputs are written whole or not at all, never through a symlink, never over an input, and
+replaced only with --force; an interrupted or killed run leaves the previous file as it was.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from f2f_track import OutputError
+from f2f_track.cli import main
+from f2f_track.io.log import LogWriter, read_log
+from f2f_track.io.outputs import PARTIAL_MARK, atomic_text, check_outputs
+from f2f_track.io.tum import write_tum
+
+NAN = np.full((6, 3), np.nan)
+
+
+def _leftovers(folder):
+    return [p.name for p in folder.iterdir() if PARTIAL_MARK in p.name]
+
+
+def test_a_failed_write_keeps_the_old_file_and_leaves_nothing_else(tmp_path):
+    path = tmp_path / "dive.jsonl"
+    with LogWriter(path) as w:
+        w.write(0.0, NAN, NAN)
+    before = path.read_bytes()
+    with pytest.raises(RuntimeError), LogWriter(path) as w:
+        w.write(0.0, NAN, NAN)
+        w.write(0.1, NAN, NAN)
+        raise RuntimeError("the run failed")
+    assert path.read_bytes() == before and len(read_log(path)) == 1
+    assert _leftovers(tmp_path) == []
+    with pytest.raises(KeyboardInterrupt), LogWriter(path) as w:  # Ctrl-C mid-run
+        w.write(0.0, NAN, NAN)
+        raise KeyboardInterrupt
+    assert path.read_bytes() == before and _leftovers(tmp_path) == []
+
+
+def test_a_log_appears_only_when_complete(tmp_path):
+    path = tmp_path / "dive.jsonl"
+    w = LogWriter(path)
+    w.write(0.0, NAN, NAN)
+    assert not path.exists()  # still being written: nothing at the final path
+    w.close()
+    assert len(read_log(path)) == 1
+
+
+def test_never_through_a_symlink(tmp_path):
+    target = tmp_path / "precious.txt"
+    target.write_text("keep me")
+    link = tmp_path / "out.tum"
+    link.symlink_to(target)
+    for write in (lambda: write_tum(link, [0.0], np.eye(4)[None]), lambda: atomic_text(link, "x"),
+                  lambda: LogWriter(link)):  # fmt: skip
+        with pytest.raises(OutputError, match=r"out.tum: is a symlink"):
+            write()
+    assert target.read_text() == "keep me" and link.is_symlink()
+
+
+def test_check_outputs_refuses_inputs_existing_files_and_folders(tmp_path):
+    inp = tmp_path / "left.csv"
+    inp.write_text("x")
+    with pytest.raises(OutputError, match=r"left.csv: is also an input"):
+        check_outputs([tmp_path / "." / "left.csv"], [inp], force=True)
+    with pytest.raises(OutputError, match=r"left.csv: exists; pass --force to replace it"):
+        check_outputs([inp])
+    check_outputs([inp], force=True)
+    with pytest.raises(OutputError, match=r"is a folder, expected a file path"):
+        check_outputs([tmp_path])
+
+
+def test_cli_refuses_to_replace_without_force_and_replaces_with_it(tmp_path, capsys):
+    args = ["simulate", "station_keeping", "--duration-s", "1", "--out", str(tmp_path)]
+    assert main(args) == 0
+    log = tmp_path / "station_keeping.jsonl"
+    first = log.read_bytes()
+    capsys.readouterr()
+    assert main([*args, "--seed", "3"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "station_keeping.jsonl: exists; pass --force" in err
+    assert log.read_bytes() == first
+    assert main([*args, "--seed", "3", "--force"]) == 0 and log.read_bytes() != first
+
+
+def test_import_dlc_refuses_an_output_that_is_an_input(tmp_path, capsys):
+    from f2f_track.io.deeplabcut import write_dlc_csv
+
+    left, right = tmp_path / "left.csv", tmp_path / "right.csv"
+    for path in (left, right):
+        write_dlc_csv(path, ["a", "b", "c", "d", "e", "f"], np.ones((3, 6, 3)))
+    before = left.read_bytes()
+    assert main(["import-dlc", str(left), str(right), "--out", str(left), "--rate-hz", "15", "--force"]) == 1
+    assert "left.csv: is also an input" in capsys.readouterr().err
+    assert left.read_bytes() == before
+
+
+def test_ctrl_c_is_one_line_and_exit_130(monkeypatch, capsys, tmp_path):
+    import f2f_track.cli as cli
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_simulate", interrupted)
+    assert main(["simulate", "--out", str(tmp_path)]) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("f2f-track: interrupted")
+
+
+_KILLED = """
+import os, signal, sys
+import numpy as np
+from f2f_track.io.log import LogWriter
+w = LogWriter(sys.argv[1])
+for j in range(1000):
+    w.write(j * 0.1, np.zeros((6, 3)), np.zeros((6, 3)))
+    if j == 500:
+        w._file.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="no SIGKILL here")
+def test_a_killed_run_leaves_the_previous_log_intact(tmp_path):
+    path = tmp_path / "dive.jsonl"
+    with LogWriter(path) as w:
+        w.write(0.0, NAN, NAN)
+    before = path.read_bytes()
+    proc = subprocess.run([sys.executable, "-c", _KILLED, str(path)], capture_output=True)
+    assert proc.returncode == -signal.SIGKILL
+    assert path.read_bytes() == before and len(read_log(path)) == 1
+    partial = _leftovers(tmp_path)
+    assert len(partial) == 1 and partial[0].startswith(".")  # hidden, never read as the log
+    os.remove(tmp_path / partial[0])
+    fresh = tmp_path / "new.jsonl"
+    subprocess.run([sys.executable, "-c", _KILLED, str(fresh)], capture_output=True)
+    assert not fresh.exists()
