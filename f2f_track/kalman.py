@@ -153,6 +153,9 @@ class KalmanBaseline:
         frame = self.gate.check(t_s, left, right)
         if frame is None:
             return None
+        if frame.restart:  # the clock jumped (FrameGate): start again
+            self.reset()
+            self.gate.last_t_s = frame.t_s
         if self.t_s is not None:
             self._predict(frame.t_s - self.t_s)
         self.t_s = frame.t_s

@@ -20,7 +20,8 @@ def test_rejections_are_counted_by_reason(caplog):
     assert gate.check(0.3, good[:4], good) is None
     frame = gate.check(0.4, good, good)
     assert frame is not None and frame.t_s == 0.4 and gate.last_t_s == 0.4
-    assert gate.rejected == {"timestamp not increasing": 2, "timestamp not finite": 2, "bad detections": 3}
+    assert gate.rejected == {"timestamp too close": 1, "timestamp jump": 1, "timestamp not finite": 2,
+                             "bad detections": 3}  # fmt: skip
     assert "left[2, 2]" in caplog.text
 
 
@@ -30,4 +31,40 @@ def test_reset_forgets_time_only():
     gate.check(5.0, good, good)
     gate.check(4.0, good, good)
     gate.reset()
-    assert gate.check(1.0, good, good) is not None and gate.rejected["timestamp not increasing"] == 1
+    assert gate.check(1.0, good, good) is not None and gate.rejected["timestamp jump"] == 1
+
+
+GOOD = np.full((6, 3), 0.5)
+
+
+def test_numbers_of_any_type_and_size_are_rejected_not_raised():
+    gate = FrameGate()
+    for t in (10**400, -(10**400), 1e308, -1e300, 2e11, None, [1.0], "1e999", complex(1, 1), float("inf")):
+        assert gate.check(t, GOOD, GOOD) is None
+    assert gate.rejected == {"timestamp not finite": 7, "timestamp out of range": 3}
+    assert gate.check(np.float32(1.5), GOOD, GOOD).t_s == 1.5 and gate.check(2, GOOD, GOOD).t_s == 2.0
+
+
+def test_frames_a_millisecond_apart_are_skipped_and_counted():
+    gate = FrameGate()
+    accepted = [gate.check(t, GOOD, GOOD) is not None for t in (0.0, 0.0005, 0.001, 0.0667, 0.0668)]
+    assert accepted == [True, False, False, True, False]
+    assert gate.rejected == {"timestamp too close": 3}
+
+
+def test_one_corrupt_timestamp_costs_one_frame_not_the_stream():
+    gate = FrameGate()
+    ts = [0.0, 0.0667, 1e6, 0.1333, 0.2, 0.2667]  # one frame a million seconds ahead
+    out = [gate.check(t, GOOD, GOOD) for t in ts]
+    assert [f is not None for f in out] == [True, True, False, True, True, True]
+    assert not any(f.restart for f in out if f is not None) and gate.restarts == 0
+    assert gate.rejected == {"timestamp jump": 1}
+
+
+def test_a_real_jump_is_confirmed_by_the_next_frame_and_restarts():
+    gate = FrameGate()
+    out = [gate.check(t, GOOD, GOOD) for t in (0.0, 0.0667, 500.0, 500.0667, 500.1333)]
+    assert [f is not None for f in out] == [True, True, False, True, True]
+    assert out[3].restart and not out[4].restart and gate.restarts == 1
+    back = [gate.check(t, GOOD, GOOD) for t in (3.0, 3.0667)]  # a clock reset backwards
+    assert back[0] is None and back[1].restart and gate.restarts == 2

@@ -64,7 +64,7 @@ def test_bad_frames_are_rejected_and_counted(paper_rig):
     assert kb.update(0.0, left, right) is None  # repeats the last accepted timestamp
     est = kb.update(0.2, left, right)
     assert est is not None and est.status == "tracking" and np.isfinite(est.setpoint_px).all()
-    assert kb.gate.rejected == {"bad detections": 1, "timestamp not increasing": 1}
+    assert kb.gate.rejected == {"bad detections": 1, "timestamp too close": 1}
 
 
 def test_config_overrides_and_validation(paper_rig):
@@ -73,3 +73,11 @@ def test_config_overrides_and_validation(paper_rig):
         KalmanBaseline(paper_rig, standoff_m=0.0)
     with pytest.raises(TypeError):
         KalmanBaseline(paper_rig, standoff=2.0)
+
+
+def test_huge_and_odd_timestamps_are_rejected_not_raised(paper_rig):
+    kf = KalmanBaseline(paper_rig)
+    good = np.column_stack([np.full((6, 2), 300.0), np.ones(6)])
+    for t in (1e308, 10**400, float("nan"), "x"):
+        assert kf.update(t, good, good) is None
+    assert sum(kf.gate.rejected.values()) == 4

@@ -141,7 +141,8 @@ def test_bad_frames_are_rejected_and_tracking_continues(paper_rig, clean_scenari
     assert tracker.stats["outside_image"] == 1
     est = _run(tracker, sc, 42, 60)
     assert all(e.status == "tracking" and np.isfinite(e.setpoint_px).all() for e in est)
-    assert tracker.gate.rejected == {"bad detections": 3, "timestamp not finite": 1, "timestamp not increasing": 2}
+    assert tracker.gate.rejected == {"bad detections": 3, "timestamp not finite": 1, "timestamp too close": 1,
+                                     "timestamp jump": 1}  # fmt: skip
     assert np.nanmax(_errors([None] * 42 + est, sc)[42:60]) < 10.0
 
 
@@ -292,3 +293,38 @@ def test_a_mirror_flip_the_frames_do_not_back_is_refused(paper_rig, monkeypatch)
     rot = np.array([rotation_error_deg(e.body2cam[:3, :3], sc.body2cam[j][:3, :3])
                     for j, e in enumerate(est) if e is not None and sc.t_s[j] > 1.0])  # fmt: skip
     assert rot.max() < 30.0 and np.median(rot) < 10.0  # never turned into the mirror (68 degrees off)
+
+
+def test_odd_clocks_never_drop_or_block_the_track(paper_rig, clean_scenario):
+    """A frame repeated 0.5 ms later, one timestamp a million seconds ahead, numbers too large for
+    a float: each is skipped and counted; the track goes on (before: 11 frames without an
+    estimate, every later frame blocked, an OverflowError)."""
+    sc = clean_scenario
+    tracker = Tracker(paper_rig, sigma_px=1.0)
+    out, missing = [], []
+    for j in range(len(sc.t_s)):
+        est = tracker.update(sc.t_s[j], sc.left[j], sc.right[j])
+        out.append(est)
+        if j in (40, 60):
+            assert tracker.update(sc.t_s[j] + 0.0005, sc.left[j], sc.right[j]) is None
+        if j == 50:
+            assert tracker.update(sc.t_s[j] + 1e6, sc.left[j], sc.right[j]) is None
+            assert tracker.update(10**400, sc.left[j], sc.right[j]) is None
+            assert tracker.update(1e308, sc.left[j], sc.right[j]) is None
+        if j > 30 and (est is None or est.status != "tracking"):
+            missing.append(j)
+    assert missing == []
+    assert tracker.gate.rejected == {"timestamp too close": 2, "timestamp jump": 1, "timestamp not finite": 1,
+                                     "timestamp out of range": 1}  # fmt: skip
+    assert tracker.stats["initializations"] == 1 and tracker.stats["clock_restarts"] == 0
+
+
+def test_a_confirmed_clock_jump_restarts_the_track(paper_rig, clean_scenario):
+    sc = clean_scenario
+    tracker = Tracker(paper_rig, sigma_px=1.0)
+    n = len(sc.t_s)
+    for j in range(n):
+        t = sc.t_s[j] + (1000.0 if j >= n // 2 else 0.0)  # the recording resumes 1000 s later
+        est = tracker.update(t, sc.left[j], sc.right[j])
+    assert tracker.stats["clock_restarts"] == 1 and tracker.stats["initializations"] == 2
+    assert est is not None and est.status == "tracking"

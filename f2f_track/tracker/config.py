@@ -199,21 +199,28 @@ class LifecycleConfig:
     """(Re)initialisation and loss: frames with ``min_init_points`` triangulated keypoints are
     buffered for ``init_window_s`` and solved in one batch (``init_iterations``); status
     ``initializing`` for ``initializing_s`` after; ``lost`` after ``lost_after_s`` without
-    measurements."""
+    measurements. The clock (:class:`~f2f_track.gate.FrameGate`): frames closer than
+    ``min_frame_interval_s`` to the last are skipped, a jump beyond ``max_time_jump_s`` (or back)
+    that the next frame confirms restarts the track (``stats["clock_restarts"]``)."""
 
     min_init_points: int = 4
     initializing_s: float = 0.3
     init_window_s: float = 0.6
     init_iterations: int = 30
     lost_after_s: float = 2.0
+    min_frame_interval_s: float = 0.002
+    max_time_jump_s: float = 60.0
 
     def __post_init__(self):
         if not isinstance(self.min_init_points, int) or not 3 <= self.min_init_points <= 6:
             raise ValueError(f"min_init_points must be an integer from 3 to 6, got {self.min_init_points!r}")
         if not isinstance(self.init_iterations, int) or self.init_iterations < 1:
             raise ValueError(f"init_iterations must be a positive integer, got {self.init_iterations!r}")
-        _positive(self, "init_window_s", "lost_after_s")
-        _non_negative(self, "initializing_s")
+        _positive(self, "init_window_s", "lost_after_s", "max_time_jump_s")
+        _non_negative(self, "initializing_s", "min_frame_interval_s")
+        if self.min_frame_interval_s >= self.max_time_jump_s:
+            raise ValueError(f"min_frame_interval_s must be below max_time_jump_s, got {self.min_frame_interval_s}, "
+                             f"{self.max_time_jump_s}")  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -95,7 +95,8 @@ class Tracker:
         self._template = mean_shape(cfg.shape.anthropometry_group)
         self._template_torso_m = torso_length(self._template)
         self._motion_limits = MotionLimits(cfg.motion.max_camera_speed_m_per_s, cfg.motion.max_camera_rate_rad_per_s)
-        self.gate = FrameGate()
+        lc = self.config.lifecycle
+        self.gate = FrameGate(lc.min_frame_interval_s, lc.max_time_jump_s)
         self.stats: Counter[str] = Counter()
         self.memory = ShapeMemory()
         self.history = History()
@@ -153,6 +154,10 @@ class Tracker:
         if frame is None:
             return None
         motion = self._odometry.take()
+        if frame.restart:  # the clock jumped (FrameGate): nothing of the track's timing holds
+            self.stats["clock_restarts"] += 1
+            self._new_track()
+            motion = None
         try:
             return self._update(frame, motion)
         except (RuntimeError, KeypointError, GeometryError) as exc:  # a numerical failure must not stop the loop
