@@ -71,11 +71,18 @@ class Camera:
         K = _matrix(self.K, (3, 3), "K")
         if K[0, 0] <= 0 or K[1, 1] <= 0:
             raise CalibrationError(f"focal lengths must be positive, got fx={K[0, 0]}, fy={K[1, 1]}", field="K")
+        if not (MIN_FOCAL_PX <= K[0, 0] <= MAX_FOCAL_PX and MIN_FOCAL_PX <= K[1, 1] <= MAX_FOCAL_PX):
+            raise CalibrationError(f"focal lengths fx={K[0, 0]:g}, fy={K[1, 1]:g} px are not a camera's (expected "
+                                   f"{MIN_FOCAL_PX:g} to {MAX_FOCAL_PX:g} px)", field="K")  # fmt: skip
         if not np.allclose(K[2], (0.0, 0.0, 1.0)) or K[1, 0] != 0.0:
             raise CalibrationError(f"K must be upper triangular with last row (0, 0, 1), got {K.tolist()}", field="K")
         object.__setattr__(self, "K", _readonly(K))
         object.__setattr__(self, "D", _readonly(_distortion(self.D, self.model)))
-        object.__setattr__(self, "size", _size(self.size))
+        size = _size(self.size)
+        if not (-size[0] <= K[0, 2] <= 2 * size[0] and -size[1] <= K[1, 2] <= 2 * size[1]):
+            raise CalibrationError(f"principal point ({K[0, 2]:g}, {K[1, 2]:g}) px is far outside the {size[0]}x"
+                                   f"{size[1]} image", field="K")  # fmt: skip
+        object.__setattr__(self, "size", size)
 
     def __eq__(self, other):
         return (isinstance(other, Camera) and self.model == other.model and self.size == other.size
@@ -131,9 +138,31 @@ class Camera:
         return (uv[:, 0] >= -0.5) & (uv[:, 0] < w - 0.5) & (uv[:, 1] >= -0.5) & (uv[:, 1] < h - 0.5)
 
 
+#: Plausible calibrations: a focal length of 1 to 100,000 px, images up to 65,536 px a side.
+MIN_FOCAL_PX, MAX_FOCAL_PX, MAX_IMAGE_PX = 1.0, 1e5, 65536
+
+
+def _no_bools(value):
+    """``value`` (nested lists) with booleans refused: YAML's ``true`` is not the number 1."""
+    if isinstance(value, bool | np.bool_):
+        raise TypeError("a boolean is not a number")
+    if isinstance(value, list | tuple):
+        return [_no_bools(v) for v in value]
+    return value
+
+
+def numbers(value) -> np.ndarray:
+    """``value`` as float64, or TypeError/ValueError for non-numbers, booleans and numbers too
+    large for a float (a 400-digit integer)."""
+    try:
+        return np.array(_no_bools(value), dtype=np.float64)
+    except OverflowError as exc:
+        raise ValueError(f"a number too large ({exc})") from None
+
+
 def _matrix(value, shape, name) -> np.ndarray:
     try:
-        a = np.array(value, dtype=np.float64)
+        a = numbers(value)
     except (TypeError, ValueError):
         raise CalibrationError(f"expected numbers of shape {shape}, got {value!r}", field=name) from None
     if a.size == np.prod(shape) and a.shape != shape:
@@ -147,7 +176,7 @@ def _matrix(value, shape, name) -> np.ndarray:
 
 def _distortion(value, model) -> np.ndarray:
     try:
-        d = np.array(value, dtype=np.float64).ravel()
+        d = numbers(value).ravel()
     except (TypeError, ValueError):
         raise CalibrationError(f"expected a list of numbers, got {value!r}", field="D") from None
     if not np.isfinite(d).all():
@@ -163,9 +192,10 @@ def _distortion(value, model) -> np.ndarray:
 
 def _size(value) -> tuple[int, int]:
     try:
-        w, h = (float(v) for v in value)
+        w, h = numbers(value).tolist()
     except (TypeError, ValueError):
-        raise CalibrationError(f"expected (width_px, height_px), got {value!r}", field="size") from None
-    if not (w > 0 and h > 0 and w == int(w) and h == int(h)):
-        raise CalibrationError(f"image size must be positive whole pixels, got {value!r}", field="size")
+        raise CalibrationError(f"expected (width_px, height_px), got {value!r:.80}", field="size") from None
+    if not (0 < w <= MAX_IMAGE_PX and 0 < h <= MAX_IMAGE_PX and w == int(w) and h == int(h)):
+        raise CalibrationError(f"image size must be whole pixels from 1 to {MAX_IMAGE_PX}, got {value!r:.80}",
+                               field="size")  # fmt: skip
     return int(w), int(h)

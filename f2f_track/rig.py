@@ -21,6 +21,22 @@ __all__ = ["StereoRig", "Rectification"]
 _ORTHO_TOL = 1e-6
 
 
+#: Plausible stereo rigs: 1 mm to 100 m between the cameras, at most 45 degrees between them.
+MIN_BASELINE_M, MAX_BASELINE_M, MAX_RELATIVE_ROTATION_DEG = 1e-3, 100.0, 45.0
+
+
+def _check_rectification(rect, baseline_m: float) -> None:
+    """A rectification every later step can use: finite, a positive focal length and the
+    baseline it was given (OpenCV returns garbage, not an error, for rigs it cannot rectify)."""
+    P1, P2 = np.asarray(rect.P1), np.asarray(rect.P2)
+    if not (np.isfinite(P1).all() and np.isfinite(P2).all() and np.isfinite(rect.R1).all()):
+        raise CalibrationError("the rig does not rectify (OpenCV's stereoRectify gives non-finite values)", field="R")
+    f = P1[0, 0]
+    if not (f > 0 and abs(-P2[0, 3] / f - baseline_m) < 1e-6 * max(1.0, baseline_m)):
+        raise CalibrationError(f"the rig does not rectify (focal {f:g} px, baseline {-P2[0, 3] / f if f else 0:g} m "
+                               f"for {baseline_m:g} m)", field="R")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Rectification:
     """Rectifying rotations and projections of a rig (OpenCV ``stereoRectify``, zero disparity).
@@ -82,6 +98,13 @@ class StereoRig:
             raise CalibrationError(f"expected 3 finite numbers, got {T.tolist()}", field="T")
         if np.linalg.norm(T) < 1e-6:
             raise CalibrationError(f"zero baseline: |T| = {np.linalg.norm(T):.3g} m", field="T")
+        if not MIN_BASELINE_M <= np.linalg.norm(T) <= MAX_BASELINE_M:
+            raise CalibrationError(f"baseline |T| = {np.linalg.norm(T):.3g} m is not a stereo rig's (expected "
+                                   f"{MIN_BASELINE_M:g} to {MAX_BASELINE_M:g} m; T is in metres)", field="T")  # fmt: skip
+        angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
+        if angle > MAX_RELATIVE_ROTATION_DEG:
+            raise CalibrationError(f"the cameras are turned {angle:.1f} deg from each other; a stereo pair that "
+                                   f"rectifies turns at most {MAX_RELATIVE_ROTATION_DEG:g} deg", field="R")  # fmt: skip
         if abs(T[1]) >= abs(T[0]):
             raise CalibrationError(
                 f"vertical baseline T = {T.tolist()}: only horizontal pairs are supported", field="T"
@@ -96,6 +119,7 @@ class StereoRig:
         T.setflags(write=False)
         object.__setattr__(self, "R", R)
         object.__setattr__(self, "T", T)
+        _check_rectification(self.rectification, np.linalg.norm(T))
 
     def __eq__(self, other):
         return (isinstance(other, StereoRig) and self.left == other.left and self.right == other.right

@@ -43,8 +43,10 @@ class _Storage:
         for p in paths:
             try:
                 fs = cv2.FileStorage(str(p), cv2.FILE_STORAGE_READ)
-            except cv2.error as exc:
-                raise CalibrationError(f"OpenCV cannot parse it: {exc.err}", source=str(p)) from None
+            except (cv2.error, SystemError) as exc:  # OpenCV 5 raises SystemError on a truncated file
+                detail = getattr(exc, "err", None) or str(exc.__cause__ or exc)
+                raise CalibrationError(f"OpenCV cannot parse it as FileStorage YAML/XML: {detail}",
+                                       source=str(p)) from None  # fmt: skip
             if not fs.isOpened():
                 raise CalibrationError("OpenCV cannot open it", source=str(p))
             self.files.append(fs)
@@ -104,9 +106,13 @@ def _read_matrix(node, source: str, name: str):
     """An !!opencv-matrix or a list of numbers as an array; None if the node is neither."""
     if not node.isMap():
         return _sequence(node)
+    dt = node.getNode("dt").string()
+    if dt not in ("d", "f"):
+        raise CalibrationError(f"!!opencv-matrix of type dt: {dt!r}; calibrations are 'd' (double) or 'f' (float)",
+                               source=source, field=name)  # fmt: skip
     try:
         return node.mat()
-    except cv2.error:
+    except (cv2.error, SystemError):
         raise CalibrationError("malformed !!opencv-matrix: rows x cols does not match its data",
                                source=source, field=name) from None  # fmt: skip
 

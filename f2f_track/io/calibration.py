@@ -17,7 +17,7 @@ from pathlib import Path
 import yaml
 
 from f2f_track.errors import CalibrationError
-from f2f_track.io.safe_yaml import load_yaml
+from f2f_track.io.safe_yaml import YAMLLimitError, load_yaml
 from f2f_track.rig import StereoRig
 
 __all__ = ["detect_format", "load_rig", "save_rig", "FORMATS"]
@@ -44,9 +44,16 @@ def detect_format(path: Path) -> str:
     """Return ``opencv``, ``ros`` or ``kalibr`` from the file's content."""
     text = read_text(path)
     head = text.lstrip()[:200]
-    if head.startswith(("%YAML", "<?xml", "<opencv_storage")) or "!!opencv-matrix" in text:
+    if head.startswith(("<?xml", "<opencv_storage")):
         return "opencv"
-    doc = parse_yaml(path, text)
+    try:  # a YAML 1.2 directive, '---' or '!!opencv-matrix' in a comment do not make a file OpenCV's
+        doc = load_yaml(text)
+    except YAMLLimitError as exc:
+        raise CalibrationError(f"refused: {exc}", source=str(path)) from None
+    except yaml.YAMLError as exc:
+        if "!!opencv-matrix" in text or head.startswith("%YAML"):  # OpenCV's tags are not plain YAML
+            return "opencv"
+        raise CalibrationError(f"not valid YAML: {exc}", source=str(path)) from None
     if isinstance(doc, Mapping):
         if "cam0" in doc:
             return "kalibr"

@@ -11,13 +11,17 @@ from __future__ import annotations
 
 import yaml
 
-__all__ = ["MAX_YAML_BYTES", "MAX_ALIASES", "MAX_DEPTH", "MAX_EXPANDED_NODES", "load_yaml"]
+__all__ = ["MAX_YAML_BYTES", "MAX_ALIASES", "MAX_DEPTH", "MAX_EXPANDED_NODES", "YAMLLimitError", "load_yaml"]
 
 MAX_YAML_BYTES = 1 << 20
 MAX_ALIASES = 100
 MAX_DEPTH = 32
 #: Nodes the document would have with every alias written out (a bomb's 9^9).
 MAX_EXPANDED_NODES = 1_000_000
+
+
+class YAMLLimitError(yaml.YAMLError):
+    """A document beyond the limits: refused whatever format it claims to be."""
 
 
 class _BoundedLoader(yaml.SafeLoader):
@@ -33,11 +37,11 @@ class _BoundedLoader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             self._aliases += 1
             if self._aliases > MAX_ALIASES:
-                raise yaml.YAMLError(f"more than {MAX_ALIASES} aliases (an alias bomb?)")
+                raise YAMLLimitError(f"more than {MAX_ALIASES} aliases (an alias bomb?)")
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
-                raise yaml.YAMLError(f"nested deeper than {MAX_DEPTH} levels")
+                raise YAMLLimitError(f"nested deeper than {MAX_DEPTH} levels")
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -54,7 +58,7 @@ def _expanded_nodes(node, memo: dict) -> int:
         elif isinstance(node, yaml.MappingNode):
             memo[key] += sum(_expanded_nodes(k, memo) + _expanded_nodes(v, memo) for k, v in node.value)
         if memo[key] > MAX_EXPANDED_NODES:
-            raise yaml.YAMLError(f"more than {MAX_EXPANDED_NODES} nodes with its aliases expanded (an alias bomb)")
+            raise YAMLLimitError(f"more than {MAX_EXPANDED_NODES} nodes with its aliases expanded (an alias bomb)")
     return memo[key]
 
 
@@ -62,7 +66,7 @@ def load_yaml(text: str):
     """``yaml.safe_load`` within the limits; raises ``yaml.YAMLError`` (the callers turn it into
     their own error naming the file) for a larger, deeper or alias-heavier document."""
     if len(text) > MAX_YAML_BYTES:
-        raise yaml.YAMLError(f"{len(text)} characters, more than {MAX_YAML_BYTES}")
+        raise YAMLLimitError(f"{len(text)} characters, more than {MAX_YAML_BYTES}")
     loader = _BoundedLoader(text)
     try:
         node = loader.get_single_node()

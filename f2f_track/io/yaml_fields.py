@@ -13,6 +13,7 @@ import yaml
 
 from f2f_track.errors import CalibrationError
 from f2f_track.io.calibration import parse_yaml, read_text
+from f2f_track.camera import numbers
 from f2f_track.io.outputs import atomic_text
 
 __all__ = ["Doc", "dump"]
@@ -54,9 +55,9 @@ class Doc:
         """A list (or nested lists) of numbers, reshaped to ``shape`` when given."""
         value = self.get(key)
         try:
-            a = np.array(value, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise self.error(key, f"expected numbers, got {value!r}") from None
+            a = numbers(value)
+        except (TypeError, ValueError) as exc:
+            raise self.error(key, f"expected numbers, got {value!r:.80} ({exc})") from None
         if shape is not None:
             if a.size != int(np.prod(shape)):
                 raise self.error(key, f"expected {int(np.prod(shape))} numbers (shape {shape}), got shape {a.shape}")
