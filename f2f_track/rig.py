@@ -98,8 +98,9 @@ class StereoRig:
             raise CalibrationError(f"expected 3 finite numbers, got {T.tolist()}", field="T")
         if np.linalg.norm(T) < 1e-6:
             raise CalibrationError(f"zero baseline: |T| = {np.linalg.norm(T):.3g} m", field="T")
-        if not MIN_BASELINE_M <= np.linalg.norm(T) <= MAX_BASELINE_M:
-            raise CalibrationError(f"baseline |T| = {np.linalg.norm(T):.3g} m is not a stereo rig's (expected "
+        baseline = np.linalg.norm(T)
+        if not MIN_BASELINE_M <= baseline <= MAX_BASELINE_M:
+            raise CalibrationError(f"baseline |T| = {baseline:.3g} m is not a stereo rig's (expected "
                                    f"{MIN_BASELINE_M:g} to {MAX_BASELINE_M:g} m; T is in metres)", field="T")  # fmt: skip
         angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
         if angle > MAX_RELATIVE_ROTATION_DEG:
