@@ -100,8 +100,8 @@ class StereoRig:
             raise CalibrationError(f"zero baseline: |T| = {np.linalg.norm(T):.3g} m", field="T")
         baseline = np.linalg.norm(T)
         if not MIN_BASELINE_M <= baseline <= MAX_BASELINE_M:
-            raise CalibrationError(f"baseline |T| = {baseline:.3g} m is not a stereo rig's (expected "
-                                   f"{MIN_BASELINE_M:g} to {MAX_BASELINE_M:g} m; T is in metres)", field="T")  # fmt: skip
+            raise CalibrationError(f"baseline |T| = {baseline:.3g} m is not a stereo rig's (expected "  # fmt: skip
+                                   f"{MIN_BASELINE_M:g} to {MAX_BASELINE_M:g} m; T is in metres)", field="T")
         angle = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
         if angle > MAX_RELATIVE_ROTATION_DEG:
             raise CalibrationError(f"the cameras are turned {angle:.1f} deg from each other; a stereo pair that "
