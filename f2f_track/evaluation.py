@@ -187,7 +187,7 @@ def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
         stat(np.mean, e), stat(np.std, e), stat(np.median, e),
         stat(np.median, m.rot_err_deg[after][np.isfinite(m.rot_err_deg[after])]),
         stat(np.median, m.pos_err_m[after][np.isfinite(m.pos_err_m[after])]),
-        float(np.median(m.latency_s) * 1e3), float(np.percentile(m.latency_s, 99) * 1e3),
+        stat(np.median, m.latency_s) * 1e3, stat(lambda a: np.percentile(a, 99), m.latency_s) * 1e3,
         m.rejected, float(m.latency_s.size / m.latency_s.sum()) if m.latency_s.size else float("nan"),
     )  # fmt: skip
 

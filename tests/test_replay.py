@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from f2f_track.anthropometry import mean_shape
 from f2f_track.errors import LogFormatError
 from f2f_track.evaluation import evaluate
 from f2f_track.metrics import summed_setpoint_error_px
@@ -74,3 +75,22 @@ def test_outputs_are_written(log, paper_rig, tmp_path):
     r = replay(log, paper_rig, methods=("tracker", "per-frame"))
     names = sorted(p.name for p in write_outputs(r, log, paper_rig, tmp_path, plots=False))
     assert names == ["metrics.json", "per-frame.tum", "tracker.tum", "tracker_batch.tum"]
+
+
+def test_a_log_the_tracker_never_estimates_replays_and_says_so(tmp_path, paper_rig):
+    """30 frames of nothing detected (before: IndexError from the batch summary)."""
+    from f2f_track.io.log import LogWriter, read_log
+    from f2f_track.replay import replay, write_outputs
+
+    nan = np.full((6, 3), np.nan)
+    path = tmp_path / "nothing.jsonl"
+    with LogWriter(path, paper_rig) as w:
+        for j in range(30):
+            body2cam = np.eye(4)
+            body2cam[2, 3] = 2.5
+            w.write(j / 15.0, nan, nan, body2cam=body2cam, shape_body=mean_shape())
+    report = replay(read_log(path), paper_rig)
+    assert {s.availability for s in report.summaries.values()} == {0.0}
+    assert all(np.isnan(s.err_median_px) for s in report.summaries.values())
+    written = write_outputs(report, read_log(path), paper_rig, tmp_path / "out")
+    assert all(p.exists() for p in written)

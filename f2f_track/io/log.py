@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.camera import Camera
+from f2f_track.camera import Camera, numbers
 from f2f_track.errors import CalibrationError, LogFormatError
 from f2f_track.io.outputs import atomic_path
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
@@ -233,7 +233,7 @@ def _array(value, shape: tuple[int, ...], where: str, nullable_rows: bool = Fals
     if nullable_rows and isinstance(value, list):
         value = [[math.nan] * shape[1] if r is None else r for r in value]
     try:
-        a = np.array(value, dtype=np.float64)
+        a = numbers(value)
     except (TypeError, ValueError):
         raise LogFormatError(f"{where}: expected numbers of shape {shape}, got {str(value)[:80]}") from None
     if a.shape != shape:
@@ -243,17 +243,27 @@ def _array(value, shape: tuple[int, ...], where: str, nullable_rows: bool = Fals
     return a
 
 
-def _header(line: str, where: str) -> dict:
+def _json(line: str, where: str, what: str):
+    """One JSON line; a number beyond Python's 4,300 digits or nesting beyond the recursion limit
+    is malformed JSON here, not a ValueError or RecursionError."""
     try:
-        h = json.loads(line)
+        return json.loads(line)
     except json.JSONDecodeError as exc:
-        raise LogFormatError(f"{where}: header is not JSON ({exc.msg})") from None
+        raise LogFormatError(f"{where}: {what}not JSON ({exc.msg}; truncated?)") from None
+    except (ValueError, RecursionError) as exc:
+        raise LogFormatError(f"{where}: {what}not usable JSON ({type(exc).__name__}: {str(exc)[:80]})") from None
+
+
+def _header(line: str, where: str) -> dict:
+    h = _json(line, where, "header is ")
     if not isinstance(h, dict) or h.get("format") != FORMAT:
         raise LogFormatError(f"{where}: not an f2f_track log (expected a header with format {FORMAT!r})")
     if h.get("version") != VERSION:
         raise LogFormatError(f"{where}: version {h.get('version')!r} not supported (this reader reads {VERSION})")
     if h.get("keypoints") != list(KEYPOINTS):
         raise LogFormatError(f"{where}: keypoints {h.get('keypoints')} differ from {list(KEYPOINTS)}")
+    if not isinstance(h.get("meta") or {}, dict):
+        raise LogFormatError(f"{where}: meta is a {type(h['meta']).__name__}, expected an object")
     return h
 
 
@@ -272,10 +282,12 @@ def read_log(path) -> Log:
     """
     path = Path(path)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        # lines end at "\n" only: str.splitlines also splits at U+2028 and the like, which a JSON
+        # string may hold unescaped
+        lines = [line.removesuffix("\r") for line in path.read_text(encoding="utf-8").split("\n")]
     except (OSError, UnicodeDecodeError) as exc:
         raise LogFormatError(f"{path}: cannot read ({exc})") from None
-    if not lines:
+    if not lines[0].strip():
         raise LogFormatError(f"{path}: empty file, expected a header line")
     h = _header(lines[0], f"{path}:1")
     rig = rig_from_dict(h["rig"], str(path)) if h.get("rig") is not None else None
@@ -285,10 +297,7 @@ def read_log(path) -> Log:
             continue
         frame = len(t)
         where = f"{path}:{n} (frame {frame})"
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise LogFormatError(f"{where}: not JSON ({exc.msg}; truncated?)") from None
+        rec = _json(line, where, "")
         try:
             if rec["frame"] != frame:
                 raise LogFormatError(f"{where}: frame counter {rec['frame']}, expected {frame}")
@@ -309,7 +318,7 @@ def read_log(path) -> Log:
                 shapes.append(_array(rec["truth"]["shape_body"], (N_KEYPOINTS, 3), f"{where}: truth.shape_body"))
         except (KeyError, TypeError) as exc:
             raise LogFormatError(f"{where}: missing or malformed field {exc}") from None
-        except ValueError as exc:  # float("abc") and the like
+        except (ValueError, OverflowError) as exc:  # float("abc"), float(10**400) and the like
             raise LogFormatError(f"{where}: {exc}") from None
     for name, got in (("images", images), ("truth", b2c)):
         if got and len(got) != len(t):

@@ -98,6 +98,12 @@ def _set(field, value):
         (1, _set("format", "rosbag"), r":1: not an f2f_track log"),
         (1, _set("version", 9), r":1: version 9 not supported"),
         (1, _set("keypoints", ["nose"]), r":1: keypoints"),
+        (1, _set("meta", [1, 2]), r":1: meta is a list, expected an object"),
+        (1, lambda s: s[:-1] + ', "x": ' + "9" * 5000 + "}", r":1: header is not usable JSON \(ValueError"),
+        (1, lambda s: s[:-1] + ', "x": ' + "[" * 100000 + "]" * 100000 + "}", r":1: header is not usable JSON"),
+        (4, _set("t_s", 10**400), r":4 \(frame 2\): int too large to convert to float"),
+        (3, _set("left", [[10**400, 2, 0.5]] * 6), r":3 \(frame 1\): left: expected numbers"),
+        (3, _set("left", [[True, 2, 0.5]] * 6), r":3 \(frame 1\): left: expected numbers"),
         (5, lambda s: s[: len(s) // 2], r":5 \(frame 3\): not JSON .*truncated"),
         (5, _set("t_s", 0.0), r":5 \(frame 3\): timestamp 0.0 does not increase"),
         (4, _set("t_s", "soon"), r":4 \(frame 2\): could not convert"),
@@ -135,6 +141,16 @@ def test_truth_in_some_frames_only_is_refused(log_path):
     n = len(_lines(log_path)) - 1
     with pytest.raises(LogFormatError, match=f"truth in {n - 1} of {n} frames"):
         read_log(log_path)
+
+
+def test_a_line_separator_inside_a_string_does_not_split_the_line(log_path):
+    lines = log_path.read_text().split("\n")
+    head = json.loads(lines[0])
+    head["meta"] = {"note": "diver\u2028two"}
+    lines[0] = json.dumps(head, ensure_ascii=False)
+    log_path.write_text("\n".join(lines), encoding="utf-8")
+    log = read_log(log_path)
+    assert log.meta["note"] == "diver\u2028two" and len(log) == len(lines) - 2
 
 
 def test_empty_and_missing_files(tmp_path):
