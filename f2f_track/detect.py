@@ -33,6 +33,8 @@ from f2f_track.keypoints import KEYPOINTS, BodypartMap
 __all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path"]
 
 LAYOUTS = ("tensorflow", "pytorch")
+#: A network input larger than this a side is not a keypoint model's (and would allocate gigabytes).
+MAX_INPUT_PX = 4096
 
 
 @dataclass(frozen=True)
@@ -104,22 +106,24 @@ class ModelCard:
                      "std": tuple(float(v) for v in d["std"]), "bodyparts": tuple(str(b) for b in d["bodyparts"]),
                      "stride": float(d["stride"])}  # fmt: skip
             card = cls(**{**d, **typed})
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise DetectorError(f"{source}: malformed card ({exc})") from None
         card._check(source)
         return card
 
     def _check(self, source: str) -> None:
         checks = [
-            ("input_size", len(self.input_size) == 2 and min(self.input_size) > 0, "two positive integers (w, h)"),
+            ("input_size", len(self.input_size) == 2 and 0 < min(self.input_size) and max(self.input_size) <= MAX_INPUT_PX,
+             f"two positive integers (w, h) up to {MAX_INPUT_PX}"),
             ("input_layout", self.input_layout in ("NCHW", "NHWC"), "'NCHW' or 'NHWC'"),
             ("channel_order", self.channel_order in ("RGB", "BGR"), "'RGB' or 'BGR'"),
-            ("mean", len(self.mean) == 3, "three numbers"),
-            ("std", len(self.std) == 3 and min(self.std) > 0, "three positive numbers"),
+            ("mean", len(self.mean) == 3 and np.isfinite(self.mean).all(), "three finite numbers"),
+            ("std", len(self.std) == 3 and np.isfinite(self.std).all() and min(self.std) > 0,
+             "three positive finite numbers"),
             ("output_layout", self.output_layout in LAYOUTS, f"one of {LAYOUTS}"),
-            ("stride", self.stride > 0, "positive"),
+            ("stride", np.isfinite(self.stride) and self.stride > 0, "positive"),
             ("bodyparts", 0 < len(set(self.bodyparts)) == len(self.bodyparts), "distinct names"),
-            ("locref_stdev", self.locref_stdev > 0, "positive"),
+            ("locref_stdev", np.isfinite(self.locref_stdev) and self.locref_stdev > 0, "positive"),
             ("pcutoff", 0 <= self.pcutoff <= 1, "in [0, 1]"),
         ]  # fmt: skip
         for name, ok, want in checks:
@@ -209,6 +213,13 @@ class KeypointDetector:
                 f"{source}: input {self._input!r} has rank {len(shape)}, expected 4 ({card.input_layout})"
             )
         self._fixed_batch = shape[0] if isinstance(shape[0], int) else None
+        W, H = card.input_size
+        want = (3, H, W) if card.input_layout == "NCHW" else (H, W, 3)
+        for axis, (got, expected) in enumerate(zip(shape[1:], want, strict=True), start=1):
+            if isinstance(got, int) and got != expected:
+                raise DetectorError(f"{source}: input {self._input!r} has shape {list(shape)}, the card says "
+                                    f"{card.input_layout} {card.input_size[0]}x{card.input_size[1]} (axis {axis}: "
+                                    f"{got}, expected {expected})")  # fmt: skip
         names = {o.name for o in session.get_outputs()}
         for role, name in (("scores_output", card.scores_output), ("locref_output", card.locref_output)):
             if name is not None and name not in names:
@@ -253,6 +264,9 @@ class KeypointDetector:
         card = self.card
         W, H = card.input_size
         w, h = round(image.shape[1] * fit.scale_x), round(image.shape[0] * fit.scale_y)
+        if min(w, h) < 1:
+            raise DetectorError(f"image {image.shape[1]}x{image.shape[0]} px shrinks to {w}x{h} at the network's "
+                                f"{W}x{H} input: too elongated to detect on")  # fmt: skip
         canvas = np.zeros((H, W, 3), np.uint8)
         x0, y0 = int(fit.pad_x), int(fit.pad_y)
         canvas[y0 : y0 + h, x0 : x0 + w] = cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)

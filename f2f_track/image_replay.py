@@ -38,7 +38,25 @@ class StereoFrame:
     source: tuple[str, str]
 
 
+#: How JPEG and PNG files begin and end; OpenCV decodes a truncated file silently (the rest grey).
+_MARKERS = ((b"\xff\xd8\xff", b"\xff\xd9"), (b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"))
+
+
+def _truncated(path: Path) -> bool:
+    """A JPEG or PNG (by its first bytes) without its end-of-image marker."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+            f.seek(max(0, path.stat().st_size - 64))
+            tail = f.read()
+    except OSError as exc:
+        raise ImageError(f"{path}: cannot read ({exc})") from None
+    return any(head.startswith(start) and end not in tail for start, end in _MARKERS)
+
+
 def _read(path: Path) -> np.ndarray:
+    if _truncated(path):
+        raise ImageError(f"{path}: truncated (no end-of-image marker); not decoding a partial picture")
     img = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if img is None:
         raise ImageError(f"{path}: cannot read as an image")

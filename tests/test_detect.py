@@ -136,6 +136,13 @@ def test_bodypart_map_and_fixed_batch(tmp_path):
         ({"mapping": {"head": "nose_bridge"}}, r"card field 'mapping': bodypart 'head' is not among"),
         ({"scores_output": "heatmaps"}, r"card field 'scores_output' = 'heatmaps' is not among the outputs"),
         ({"colour": "blue"}, r"unknown card fields \['colour'\]"),
+        ({"input_size": [100000, 100000]}, r"card field 'input_size' = \(100000, 100000\), expected two positive"),
+        ({"mean": [float("nan"), 0.4, 0.4]}, r"card field 'mean' = \(nan, 0.4, 0.4\), expected three finite"),
+        ({"std": [0.2, float("nan"), 0.2]}, r"card field 'std'"),
+        ({"stride": float("inf")}, r"malformed card|card field 'stride'"),
+        ({"input_size": [240, 320]}, r"input 'image' has shape \['B', 3, 240, 320\], the card says NCHW 240x320"),
+        ({"input_layout": "NHWC"}, r"the card says NHWC 320x240 \(axis 1: 3, expected 240\)"),
+        ({"mapping": {"nose_bridge": 3}}, r"bodypart 'nose_bridge' maps to 3: expected a keypoint name"),
     ],
 )
 def test_bad_cards_name_the_field(tmp_path, change, match):
@@ -180,6 +187,8 @@ def test_bad_images_and_missing_files(tmp_path):
     (tmp_path / "bare.onnx").write_bytes(path.read_bytes())
     with pytest.raises(DetectorError, match="cannot read the model card"):
         KeypointDetector.load(tmp_path / "bare.onnx")
+    with pytest.raises(DetectorError, match=r"image 1x2000 px shrinks to 0x240 .* too elongated"):
+        det(np.zeros((2000, 1, 3), np.uint8))
     (tmp_path / "junk.onnx").write_bytes(b"not a model")
     _card(tmp_path / "junk.onnx")
     with pytest.raises(DetectorError, match="onnxruntime cannot load it"):

@@ -176,6 +176,16 @@ def test_bad_images_are_named(folders, bright_spot_detector, paper_rig, tmp_path
     (small / "2.png").write_bytes(b"not a png")
     with pytest.raises(ImageError, match=r"2.png: cannot read as an image"):
         list(folder_pairs(small, small))
+    good = (small / "0.png").read_bytes()
+    (small / "2.png").write_bytes(good[: len(good) // 2])  # a PNG cut short: OpenCV would decode it grey
+    with pytest.raises(ImageError, match=r"2.png: truncated \(no end-of-image marker\)"):
+        list(folder_pairs(small, small))
+    ok, jpg = cv2.imencode(".jpg", np.full((48, 64, 3), 200, np.uint8))
+    (small / "2.png").unlink()
+    (small / "3.jpg").write_bytes(jpg.tobytes()[:-300])
+    (small / "2.jpg").write_bytes(jpg.tobytes())
+    with pytest.raises(ImageError, match=r"3.jpg: truncated"):
+        list(folder_pairs(small, small))
     with pytest.raises(ImageError, match="cannot open as a video"):
         list(video_pairs(tmp_path / "none.mp4", tmp_path / "none.mp4"))
 
