@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import sys
 from pathlib import Path
 
@@ -133,6 +134,10 @@ def _simulate(args) -> None:
     from f2f_track.io.log import write_log
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+
+    unknown = [n for n in args.scenarios if n not in SCENARIOS]
+    if unknown:
+        _usage_error(f"unknown scenario(s) {unknown}; expected some of {list(SCENARIOS)}")
 
     names = ([f"{args.bvh.stem}_{pose}.jsonl" for pose in args.pose] if args.bvh is not None
              else [f"{name}.jsonl" for name in args.scenarios or list(SCENARIOS)])  # fmt: skip
@@ -439,6 +444,51 @@ def _servo(args) -> None:
             print(f"wrote {path}")
 
 
+def _number(text: str, what: str, ok) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not ok(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not {what}")
+    return value
+
+
+def _positive(text: str) -> float:
+    return _number(text, "a positive finite number", lambda v: math.isfinite(v) and v > 0)
+
+
+def _finite(text: str) -> float:
+    return _number(text, "a finite number", math.isfinite)
+
+
+def _whole(text: str, smallest: int, what: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < smallest:
+        raise argparse.ArgumentTypeError(f"{text!r} is not {what}")
+    return value
+
+
+def _count(text: str) -> int:
+    return _whole(text, 1, "a positive whole number")
+
+
+def _seed(text: str) -> int:
+    return _whole(text, 0, "a seed (a whole number >= 0)")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (``f2f-track: error: ...``, exit code 2), as the
+    commands' own input errors (exit code 1)."""
+
+    def error(self, message: str):
+        print(f"f2f-track: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def _usage_error(message: str):
     """One line on stderr and exit code 2, as argparse does for a bad option."""
     print(f"f2f-track: error: {message}", file=sys.stderr)
@@ -520,6 +570,12 @@ def _default_rig():
     return DEFAULT_RIG
 
 
+def _poses() -> tuple[str, ...]:
+    from f2f_track.sim.poses import CANONICAL_POSES
+
+    return tuple(CANONICAL_POSES)
+
+
 def _add_force(parser) -> None:
     parser.add_argument("--force", action="store_true", help="replace outputs that exist (else they are refused)")
 
@@ -530,18 +586,19 @@ def _parser_servo(sub) -> None:
     sv = sub.add_parser("servo", help="close the loop: a simulated robot driven by each method's IBVS twist")
     _add_rig(sv)
     _add_force(sv)
-    sv.add_argument("--pose", default="upright_facing", help="the diver's canonical pose (f2f_track.sim.poses)")
+    sv.add_argument("--pose", default="upright_facing", choices=_poses(),
+                    help="the diver's canonical pose (f2f_track.sim.poses)")  # fmt: skip
     sv.add_argument("--motion", default="hover", choices=tuple(DIVER_MOTIONS), help="the diver's own motion")
     sv.add_argument("--methods", nargs="+", dest="servo_methods", default=list(SERVO_METHODS),
                     choices=SERVO_METHODS, help="controller sources, side by side")  # fmt: skip
     sv.add_argument("--camera-motion", nargs="+", default=["none", "odometry"], choices=CAMERA_MOTIONS,
                     help="what the tracker is told of the camera's motion (one run each)")  # fmt: skip
-    sv.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
-    sv.add_argument("--distance-m", type=float, default=3.5, help="start distance to the diver, metres")
-    sv.add_argument("--bearing-deg", type=float, default=35.0, help="start bearing off the diver's facing, degrees")
-    sv.add_argument("--duration-s", type=float, default=40.0, help="length of the run, seconds")
-    sv.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    sv.add_argument("--seed", type=int, default=1, help="random seed (diver, articulation, detector noise)")
+    sv.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    sv.add_argument("--distance-m", type=_positive, default=3.5, help="start distance to the diver, metres")
+    sv.add_argument("--bearing-deg", type=_finite, default=35.0, help="start bearing off the diver's facing, degrees")
+    sv.add_argument("--duration-s", type=_positive, default=40.0, help="length of the run, seconds")
+    sv.add_argument("--standoff-m", type=_positive, default=2.0, help="desired standoff distance, metres")
+    sv.add_argument("--seed", type=_seed, default=1, help="random seed (diver, articulation, detector noise)")
     sv.add_argument("--out", type=Path, default=None, help="folder for servo.json and the figures")
     sv.add_argument("--images", action="store_true",
                     help="render both views every frame and detect with --model instead of the error model")
@@ -561,14 +618,14 @@ def _parser_bench_servo(sub) -> None:
         metavar="FILE",
         help="a calibration file or a ROS camera_info pair; repeat for more rigs (default: the paper rig)",
     )
-    bs.add_argument("--poses", nargs="+", default=list(SERVO_POSES), help="canonical diver poses")
+    bs.add_argument("--poses", nargs="+", default=list(SERVO_POSES), choices=_poses(), help="canonical diver poses")
     bs.add_argument("--motions", nargs="+", default=["hover"], choices=tuple(DIVER_MOTIONS), help="diver motions")
-    bs.add_argument("--sigma-px", type=float, nargs="+", default=[2.0, 10.0],
+    bs.add_argument("--sigma-px", type=_positive, nargs="+", default=[2.0, 10.0],
                     help="detector noise levels, px at 640 px width")  # fmt: skip
     bs.add_argument("--camera-motion", nargs="+", default=["none", "odometry"], choices=CAMERA_MOTIONS,
                     help="what the tracker is told of the camera's motion")  # fmt: skip
-    bs.add_argument("--duration-s", type=float, default=40.0, help="length of each run, seconds")
-    bs.add_argument("--seed", type=int, default=1, help="random seed")
+    bs.add_argument("--duration-s", type=_positive, default=40.0, help="length of each run, seconds")
+    bs.add_argument("--seed", type=_seed, default=1, help="random seed")
     bs.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
     _add_force(bs)
     bs.set_defaults(func=_bench_servo)
@@ -594,13 +651,13 @@ def _add_replay_options(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--method", dest="methods", choices=(*METHODS, "all"), default="all",
                         help="which method to run (default: all, side by side)")  # fmt: skip
-    parser.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    parser.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the estimators assume, pixels")
+    parser.add_argument("--standoff-m", type=_positive, default=2.0, help="desired standoff distance, metres")
+    parser.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise the estimators assume, pixels")
 
 
 def _add_dlc_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bodyparts", help="bodypart map: 'part=keypoint,...' or a YAML file of part: keypoint")
-    parser.add_argument("--rate-hz", type=float, help="frame rate of the videos, Hz (or --timestamps)")
+    parser.add_argument("--rate-hz", type=_positive, help="frame rate of the videos, Hz (or --timestamps)")
     parser.add_argument("--timestamps", type=Path, help="file of one timestamp (s) per frame")
 
 
@@ -612,8 +669,8 @@ def _parser_demo(sub) -> None:
     _add_force(demo)
     demo.add_argument("--images", action="store_true", help="render a stereo dive, detect keypoints, track")
     demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
-    demo.add_argument("--duration-s", type=float, default=10.0, help="with --images: length of the dive, seconds")
-    demo.add_argument("--seed", type=int, default=0, help="with --images: random seed")
+    demo.add_argument("--duration-s", type=_positive, default=10.0, help="with --images: length of the dive, seconds")
+    demo.add_argument("--seed", type=_seed, default=0, help="with --images: random seed")
     demo.add_argument("--scenario", default="side_on", choices=tuple(SCENARIOS), help="with --images: the dive")
     _add_replay_options(demo)
     demo.set_defaults(func=_demo)
@@ -651,23 +708,24 @@ def _parser_simulate(sub) -> None:
     sim.add_argument("--out", type=Path, required=True, help="folder; one <scenario>.jsonl each")
     _add_force(sim)
     _add_rig(sim)
-    sim.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
-    sim.add_argument("--duration-s", type=float, help="length, seconds (default: the scenario's)")
-    sim.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
-    sim.add_argument("--seed", type=int, default=0, help="random seed")
+    sim.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    sim.add_argument("--duration-s", type=_positive, help="length, seconds (default: the scenario's)")
+    sim.add_argument("--rate-hz", type=_positive, default=15.0, help="frame rate, Hz")
+    sim.add_argument("--seed", type=_seed, default=0, help="random seed")
     sim.add_argument("--bvh", type=Path, help="a motion-capture take (BVH) as the diver instead of the scenarios")
-    sim.add_argument("--pose", nargs="+", default=["upright_facing"], help="with --bvh: the diver pose(s)")
-    sim.add_argument("--distance-m", type=float, default=2.5, help="with --bvh: distance to the diver, metres")
+    sim.add_argument("--pose", nargs="+", default=["upright_facing"], choices=_poses(),
+                     help="with --bvh: the diver pose(s)")  # fmt: skip
+    sim.add_argument("--distance-m", type=_positive, default=2.5, help="with --bvh: distance to the diver, metres")
     sim.set_defaults(func=_simulate)
 
 
 def _parser_table1(sub) -> None:
     t1 = sub.add_parser("table1", help="the paper's Table I protocol: per-frame vs tracker")
     _add_rig(t1)
-    t1.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
-    t1.add_argument("--frames", type=int, default=50, help="frames per pose and distance")
-    t1.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    t1.add_argument("--seed", type=int, default=0, help="random seed")
+    t1.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    t1.add_argument("--frames", type=_count, default=50, help="frames per pose and distance")
+    t1.add_argument("--standoff-m", type=_positive, default=2.0, help="desired standoff distance, metres")
+    t1.add_argument("--seed", type=_seed, default=0, help="random seed")
     t1.set_defaults(func=_table1)
 
 
@@ -684,19 +742,19 @@ def _parser_track(sub) -> None:
     _add_force(tr)
     tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")
     tr.add_argument("--overlay-video", type=Path, help="write the overlays as a Motion-JPEG .avi too")
-    tr.add_argument("--rate-hz", type=float, default=15.0, help="frame rate of image folders, Hz")
-    tr.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
-    tr.add_argument("--sigma-px", type=float, default=10.0, help="detector noise the tracker assumes, pixels")
+    tr.add_argument("--rate-hz", type=_positive, default=15.0, help="frame rate of image folders, Hz")
+    tr.add_argument("--standoff-m", type=_positive, default=2.0, help="desired standoff distance, metres")
+    tr.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise the tracker assumes, pixels")
     tr.set_defaults(func=_track)
 
 
 def _parser_bench_tracker(sub) -> None:
     bt = sub.add_parser("tracker", help="update() latency vs a bare GTSAM graph, memory, batch speed")
     _add_rig(bt)
-    bt.add_argument("--duration-s", type=float, default=3600.0, help="length of the generated log, seconds")
-    bt.add_argument("--rate-hz", type=float, default=15.0, help="frame rate, Hz")
-    bt.add_argument("--sigma-px", type=float, default=10.0, help="detector noise per axis, pixels at 640 px width")
-    bt.add_argument("--batch-s", type=float, default=60.0, help="length of the log smoothed in batch, seconds")
+    bt.add_argument("--duration-s", type=_positive, default=3600.0, help="length of the generated log, seconds")
+    bt.add_argument("--rate-hz", type=_positive, default=15.0, help="frame rate, Hz")
+    bt.add_argument("--sigma-px", type=_positive, default=10.0, help="detector noise per axis, pixels at 640 px width")
+    bt.add_argument("--batch-s", type=_positive, default=60.0, help="length of the log smoothed in batch, seconds")
     bt.add_argument("--no-covariance", action="store_true", help="do not compute the pose covariance per update")
     bt.add_argument("--camera-motion", action="store_true",
                     help="give the tracker the hovering robot's motion every frame (camera_motion)")  # fmt: skip
@@ -707,8 +765,8 @@ def _parser_bench_detector(sub) -> None:
     bd = sub.add_parser("detector", help="keypoint model speed, and end-to-end frame latency")
     _add_rig(bd)
     bd.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
-    bd.add_argument("--frames", type=int, default=90, help="rendered stereo frames to time end to end")
-    bd.add_argument("--seed", type=int, default=0, help="random seed")
+    bd.add_argument("--frames", type=_count, default=90, help="rendered stereo frames to time end to end")
+    bd.add_argument("--seed", type=_seed, default=0, help="random seed")
     bd.set_defaults(func=_bench_detector)
 
 
@@ -717,17 +775,17 @@ def _parser_bench_accuracy(sub) -> None:
     _add_rig(ba)
     ba.add_argument(
         "--sigma-px",
-        type=float,
+        type=_positive,
         nargs="+",
         default=[2.0, 10.0],
         help="detector noise levels, pixels at 640 px width (the estimators are told them in the rig's pixels)",
     )
-    ba.add_argument("--seed", type=int, default=1, help="scenario seed")
+    ba.add_argument("--seed", type=_seed, default=1, help="scenario seed")
     ba.add_argument("--bvh", type=Path, nargs="+", help="motion-capture takes (BVH): run these in --poses instead")
-    ba.add_argument("--poses", nargs="+", default=["upright_facing", "upright_away", "inverted_facing", "side_on",
-                                                    "prone_facing"], help="with --bvh: the diver poses")  # fmt: skip
-    ba.add_argument("--duration-s", type=float, default=30.0, help="with --bvh: seconds per run")
-    ba.add_argument("--standoff-m", type=float, default=2.0, help="desired standoff distance, metres")
+    ba.add_argument("--poses", nargs="+", choices=_poses(), help="with --bvh: the diver poses",
+                    default=["upright_facing", "upright_away", "inverted_facing", "side_on", "prone_facing"])
+    ba.add_argument("--duration-s", type=_positive, default=30.0, help="with --bvh: seconds per run")
+    ba.add_argument("--standoff-m", type=_positive, default=2.0, help="desired standoff distance, metres")
     ba.add_argument(
         "--causal-bound",
         action="store_true",
@@ -737,7 +795,7 @@ def _parser_bench_accuracy(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
+    ap = _Parser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
     sub = ap.add_subparsers(dest="command", required=True)
     _parser_demo(sub)

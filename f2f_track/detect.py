@@ -113,8 +113,8 @@ class ModelCard:
 
     def _check(self, source: str) -> None:
         checks = [
-            ("input_size", len(self.input_size) == 2 and 0 < min(self.input_size) and max(self.input_size) <= MAX_INPUT_PX,
-             f"two positive integers (w, h) up to {MAX_INPUT_PX}"),
+            ("input_size", len(self.input_size) == 2 and 0 < min(self.input_size) <= max(self.input_size)
+             <= MAX_INPUT_PX, f"two positive integers (w, h) up to {MAX_INPUT_PX}"),
             ("input_layout", self.input_layout in ("NCHW", "NHWC"), "'NCHW' or 'NHWC'"),
             ("channel_order", self.channel_order in ("RGB", "BGR"), "'RGB' or 'BGR'"),
             ("mean", len(self.mean) == 3 and np.isfinite(self.mean).all(), "three finite numbers"),

@@ -136,7 +136,7 @@ class BodypartMap:
                 raise KeypointError(f"bodypart {part!r} is not among the detector's names {self.names}")
             listed = isinstance(targets, list | tuple) and all(isinstance(t, str) for t in targets)
             if not (isinstance(targets, str) or listed):
-                raise KeypointError(f"bodypart {part!r} maps to {targets!r}: expected a keypoint name or a list of them")
+                raise KeypointError(f"bodypart {part!r} maps to {targets!r}: expected a keypoint name or a list")
             for target in (targets,) if isinstance(targets, str) else tuple(targets):
                 if target not in KEYPOINTS:
                     raise KeypointError(f"bodypart {part!r} maps to {target!r}, not one of {KEYPOINTS}")

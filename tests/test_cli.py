@@ -159,3 +159,47 @@ def test_bad_servo_values_are_one_line_and_exit_2(argv, capsys):
     assert exit_.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("f2f-track: error:")
+
+
+BAD_ARGS = [
+    (["simulate", "nosuch", "--out", "{tmp}/o"], 2),
+    (["simulate", "--rate-hz", "0", "--out", "{tmp}/o"], 2),
+    (["simulate", "--rate-hz", "nan", "--out", "{tmp}/o"], 2),
+    (["simulate", "--duration-s", "-1", "--out", "{tmp}/o"], 2),
+    (["simulate", "--seed", "-1", "--out", "{tmp}/o"], 2),
+    (["simulate", "--bvh", "x.bvh", "--pose", "nosuch", "--out", "{tmp}/o"], 2),
+    (["simulate", "--bvh", "{tmp}/none.bvh", "--out", "{tmp}/o"], 1),
+    (["simulate", "station_keeping", "--out", "{tmp}/afile"], 1),
+    (["table1", "--frames", "0"], 2),
+    (["table1", "--sigma-px", "nan"], 2),
+    (["replay", "examples/data/side_on_10px.jsonl", "--standoff-m", "nan"], 2),
+    (["replay", "examples/data/side_on_10px.jsonl", "--sigma-px", "0"], 2),
+    (["replay", "{tmp}/none.jsonl"], 1),
+    (["replay", "--out"], 2),
+    (["bench", "tracker", "--duration-s", "0"], 2),
+    (["bench", "tracker", "--rate-hz", "0"], 2),
+    (["bench", "accuracy", "--sigma-px", "-1"], 2),
+    (["bench", "accuracy", "--poses", "nosuch"], 2),
+    (["bench", "servo", "--sigma-px", "0"], 2),
+    (["bench", "servo", "--poses", "nosuch"], 2),
+    (["servo", "--duration-s", "0"], 2),
+    (["servo", "--bearing-deg", "inf"], 2),
+    (["servo", "--pose", "nosuch"], 2),
+    (["demo", "--images", "--duration-s", "0"], 2),
+    (["import-dlc", "a.csv", "b.csv", "--out", "{tmp}"], 1),
+    (["track", "--left", "{tmp}/nope", "--right", "{tmp}/nope", "--out", "{tmp}/t"], 1),
+    (["nosuchcommand"], 2),
+]
+
+
+@pytest.mark.parametrize(("argv", "code"), BAD_ARGS, ids=[" ".join(a) for a, _ in BAD_ARGS])
+def test_every_bad_argument_is_one_line_and_an_exit_code(tmp_path, capsys, argv, code):
+    (tmp_path / "afile").write_text("x")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    try:
+        got = main(argv)
+    except SystemExit as exc:
+        got = exc.code
+    err = capsys.readouterr().err
+    assert got == code, err
+    assert err.startswith("f2f-track: error: ") and err.count("\n") == 1 and "Traceback" not in err

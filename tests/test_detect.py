@@ -142,7 +142,7 @@ def test_bodypart_map_and_fixed_batch(tmp_path):
         ({"stride": float("inf")}, r"malformed card|card field 'stride'"),
         ({"input_size": [240, 320]}, r"input 'image' has shape \['B', 3, 240, 320\], the card says NCHW 240x320"),
         ({"input_layout": "NHWC"}, r"the card says NHWC 320x240 \(axis 1: 3, expected 240\)"),
-        ({"mapping": {"nose_bridge": 3}}, r"bodypart 'nose_bridge' maps to 3: expected a keypoint name"),
+        ({"mapping": {"nose_bridge": 3}}, r"bodypart 'nose_bridge' maps to 3: expected a keypoint name or a list"),
     ],
 )
 def test_bad_cards_name_the_field(tmp_path, change, match):
