@@ -99,9 +99,9 @@ class KalmanBaseline:
         """Triangulation covariance of a point (left camera frame), from the stereo geometry."""
         rect = self.rig.rectification
         f, B, s = rect.f_px, rect.baseline_m, self.config.sigma_px
-        Z = max(P[2], 1e-3)
-        sxy, sz = Z * s / f, Z * Z * s * np.sqrt(2.0) / (f * B)
         X_rect = rect.R1 @ P
+        Z = max(X_rect[2], 1e-3)  # the rectified depth: the one disparity measures
+        sxy, sz = Z * s / f, Z * Z * s * np.sqrt(2.0) / (f * B)
         J = np.array([[1 / Z, 0, -X_rect[0] / Z**2], [0, 1 / Z, -X_rect[1] / Z**2], [0, 0, 1]])
         # rectified (x/z, y/z, z) have std (s/f, s/f, sz); map to XYZ by the inverse Jacobian
         Jinv = np.linalg.inv(J)
