@@ -80,7 +80,7 @@ def check_detections(detections, name: str = "detections") -> np.ndarray:
     """
     try:
         arr = np.array(detections, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:  # OverflowError: an integer beyond a float
         raise KeypointError(f"{name}: expected numbers of shape (6, 3), got {exc}") from None
     if arr.shape != (N_KEYPOINTS, 3):
         raise KeypointError(f"{name}: expected shape (6, 3) (u_px, v_px, likelihood), got {arr.shape}")

@@ -138,3 +138,22 @@ def test_a_killed_run_leaves_the_previous_log_intact(tmp_path):
     fresh = tmp_path / "new.jsonl"
     subprocess.run([sys.executable, "-c", _KILLED, str(fresh)], capture_output=True)
     assert not fresh.exists()
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="no SIGKILL here")
+def test_a_killed_simulate_keeps_the_previous_log(tmp_path):
+    """The CLI run killed while it generates or writes a long log: the previous log is intact
+    and nothing partial is at the final path (whenever the kill lands)."""
+    import time
+
+    assert main(["simulate", "station_keeping", "--duration-s", "2", "--out", str(tmp_path)]) == 0
+    log = tmp_path / "station_keeping.jsonl"
+    before = log.read_bytes()
+    proc = subprocess.Popen([sys.executable, "-m", "f2f_track.cli", "simulate", "station_keeping", "--duration-s",
+                             "4000", "--out", str(tmp_path), "--force"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)  # fmt: skip
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert log.read_bytes() == before and len(read_log(log)) == 30
