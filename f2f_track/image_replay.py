@@ -9,6 +9,7 @@ evaluates it), and, on request, overlay PNGs with the keypoints, the setpoint an
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +20,7 @@ import numpy as np
 from f2f_track.errors import ImageError
 from f2f_track.estimate import Estimate
 from f2f_track.io.log import LogWriter
-from f2f_track.io.outputs import atomic_image
+from f2f_track.io.outputs import atomic_image, atomic_path
 from f2f_track.rig import StereoRig
 from f2f_track.tracker import Tracker
 
@@ -145,12 +146,16 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
     if overlay is not None:
         overlay.mkdir(parents=True, exist_ok=True)
     counts: dict[str, int] = {"frames": 0, "estimates": 0}
-    video = None
-    if overlay_video is not None:
-        video = cv2.VideoWriter(str(overlay_video), cv2.VideoWriter_fourcc(*"MJPG"), video_fps, rig.size)
-        if not video.isOpened():
-            raise ImageError(f"{overlay_video}: cannot write a video there")
-    with LogWriter(log_path, rig, {"source": "images", "detector": getattr(detector, "source", "")}) as log:
+    with contextlib.ExitStack() as stack:  # closed last-in first-out: the log, the video, its rename
+        video = None
+        if overlay_video is not None:  # written whole or not at all, as the log
+            tmp = stack.enter_context(atomic_path(overlay_video))
+            video = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"MJPG"), video_fps, rig.size)
+            stack.callback(video.release)
+            if not video.isOpened():
+                raise ImageError(f"{overlay_video}: cannot write a video there")
+        meta = {"source": "images", "detector": getattr(detector, "source", "")}
+        log = stack.enter_context(LogWriter(log_path, rig, meta))
         for j, frame in enumerate(frames):
             for img, name in ((frame.left, frame.source[0]), (frame.right, frame.source[1])):
                 if (img.shape[1], img.shape[0]) != rig.size:
@@ -171,6 +176,4 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                     video.write(drawn)
             if progress is not None and j % 50 == 0:
                 progress(j)
-    if video is not None:
-        video.release()
     return counts
