@@ -43,6 +43,17 @@ def _mutations(text: str):
     )
 
 
+def _read_fuzzed(tmp_path, name: str, text: str, reader):
+    """``reader`` on ``text`` written to a file; None where it raised the package's error (anything
+    else propagates and fails the test)."""
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8", errors="surrogatepass")
+    try:
+        return reader(path)
+    except F2FError:
+        return None
+
+
 def _apply(text: str, edits) -> str:
     for pos, width, token in edits:
         text = text[:pos] + token + text[pos + width :]
@@ -57,15 +68,9 @@ CALIB_TEXTS = {name: (CALIB / name).read_text() for name in
 @FUZZ
 @given(data=st.data())
 def test_calibration_files_raise_only_calibration_errors(tmp_path, name, data):
-    text = data.draw(_mutations(CALIB_TEXTS[name]))
-    path = tmp_path / name
-    path.write_text(text, encoding="utf-8", errors="surrogatepass")
     right = CALIB / "paper_640x480_right.ros.yaml" if "ros" in name else None
-    try:
-        rig = StereoRig.load(path, right)
-    except F2FError:
-        return
-    assert np.isfinite(rig.rectification.P1).all() and rig.baseline_m > 0
+    rig = _read_fuzzed(tmp_path, name, data.draw(_mutations(CALIB_TEXTS[name])), lambda p: StereoRig.load(p, right))
+    assert rig is None or (np.isfinite(rig.rectification.P1).all() and rig.baseline_m > 0)
 
 
 @pytest.fixture(scope="module")
@@ -82,13 +87,8 @@ def log_text(tmp_path_factory, paper_rig):
 @FUZZ
 @given(data=st.data())
 def test_logs_raise_only_log_or_calibration_errors(tmp_path, log_text, data):
-    path = tmp_path / "fuzzed.jsonl"
-    path.write_text(data.draw(_mutations(log_text)), encoding="utf-8", errors="surrogatepass")
-    try:
-        log = read_log(path)
-    except F2FError:
-        return
-    assert np.isfinite(log.t_s).all() and (np.diff(log.t_s) > 0).all()
+    log = _read_fuzzed(tmp_path, "fuzzed.jsonl", data.draw(_mutations(log_text)), read_log)
+    assert log is None or (np.isfinite(log.t_s).all() and (np.diff(log.t_s) > 0).all())
 
 
 @pytest.fixture(scope="module")
@@ -101,13 +101,8 @@ def dlc_text(tmp_path_factory):
 @FUZZ
 @given(data=st.data())
 def test_deeplabcut_csv_raises_only_log_format_errors(tmp_path, dlc_text, data):
-    path = tmp_path / "fuzzed.csv"
-    path.write_text(data.draw(_mutations(dlc_text)), encoding="utf-8", errors="surrogatepass")
-    try:
-        table = read_dlc_csv(path)
-    except F2FError:
-        return
-    lik = table.xyl[..., 2]
+    table = _read_fuzzed(tmp_path, "fuzzed.csv", data.draw(_mutations(dlc_text)), read_dlc_csv)
+    lik = np.array([]) if table is None else table.xyl[..., 2]
     assert ((lik[np.isfinite(lik)] >= 0) & (lik[np.isfinite(lik)] <= 1)).all()
 
 
