@@ -26,7 +26,6 @@ detection is ``null``. See docs/conventions.md and docs/log_format.md.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -36,7 +35,7 @@ import numpy as np
 
 from f2f_track.camera import Camera, numbers
 from f2f_track.errors import CalibrationError, LogFormatError
-from f2f_track.io.outputs import atomic_path
+from f2f_track.io.outputs import AtomicTarget
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
@@ -125,10 +124,6 @@ def _rows(det: np.ndarray) -> list:
     return [None if np.isnan(r).any() else [round(float(x), PX_DECIMALS) for x in r] for r in det]
 
 
-class _Aborted(Exception):
-    pass
-
-
 class LogWriter:
     """Append frames to a log file as they come (a context manager). The frames go to a hidden
     temporary file beside ``path`` (:func:`f2f_track.io.outputs.atomic_path`), renamed onto
@@ -155,9 +150,8 @@ class LogWriter:
 
     def __init__(self, path, rig: StereoRig | None = None, meta: dict | None = None):
         self.path = Path(path)
-        self._target = atomic_path(self.path)
-        self._tmp = self._target.__enter__()
-        self._file = self._tmp.open("w", encoding="utf-8")
+        self._target: AtomicTarget | None = AtomicTarget(self.path)
+        self._file = self._target.tmp.open("w", encoding="utf-8")
         self._n = 0
         self._last_t: float | None = None
         header = {"format": FORMAT, "version": VERSION, "keypoints": list(KEYPOINTS),
@@ -192,20 +186,17 @@ class LogWriter:
 
     def close(self) -> None:
         """Finish the log: only now does it appear at ``path`` (replacing any old one)."""
-        if self._target is None:
-            return
-        self._file.close()
-        target, self._target = self._target, None
-        target.__exit__(None, None, None)
+        if self._target is not None:
+            self._file.close()
+            target, self._target = self._target, None
+            target.commit()
 
     def abort(self) -> None:
         """Drop what was written; ``path`` keeps what it had."""
-        if self._target is None:
-            return
-        self._file.close()
-        target, self._target = self._target, None
-        with contextlib.suppress(_Aborted):
-            target.__exit__(_Aborted, _Aborted(), None)
+        if self._target is not None:
+            self._file.close()
+            target, self._target = self._target, None
+            target.discard()
 
     def __enter__(self) -> LogWriter:
         return self

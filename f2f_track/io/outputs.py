@@ -21,7 +21,15 @@ from pathlib import Path
 
 from f2f_track.errors import OutputError
 
-__all__ = ["atomic_path", "atomic_text", "atomic_image", "check_outputs", "check_output_folder", "PARTIAL_MARK"]
+__all__ = [
+    "AtomicTarget",
+    "atomic_path",
+    "atomic_text",
+    "atomic_image",
+    "check_outputs",
+    "check_output_folder",
+    "PARTIAL_MARK",
+]
 
 PARTIAL_MARK = ".partial-"
 
@@ -31,29 +39,45 @@ def _refuse_link(path: Path) -> None:
         raise OutputError(f"{path}: is a symlink; not writing through it (give the real path)")
 
 
+class AtomicTarget:
+    """A temporary file ``tmp`` beside ``path``: :meth:`commit` renames it onto ``path`` (after
+    flushing it to disk), :meth:`discard` removes it. For writers that stream (a log), where a
+    context manager does not fit; :func:`atomic_path` is the usual way."""
+
+    def __init__(self, path, suffix: str = ""):
+        self.path = Path(path)
+        _refuse_link(self.path)
+        if self.path.is_dir():
+            raise OutputError(f"{self.path}: is a folder, expected a file path")
+        if not self.path.parent.is_dir():
+            raise OutputError(f"{self.path}: folder {self.path.parent} does not exist")
+        name = f".{self.path.name}{PARTIAL_MARK}{os.getpid()}{suffix or self.path.suffix}"
+        self.tmp = self.path.with_name(name)
+
+    def commit(self) -> None:
+        if not self.tmp.exists():
+            raise OutputError(f"{self.path}: nothing was written")
+        with open(self.tmp, "rb+") as f:  # what was written reaches the disk before the rename
+            os.fsync(f.fileno())
+        _refuse_link(self.path)
+        os.replace(self.tmp, self.path)
+
+    def discard(self) -> None:
+        with contextlib.suppress(OSError):
+            self.tmp.unlink()
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix: str = "") -> Iterator[Path]:
     """A temporary path beside ``path`` to write to (by any writer: OpenCV, matplotlib, a file
     object); renamed onto ``path`` when the block ends normally, removed otherwise. ``suffix``:
     the extension the writer needs to see (OpenCV and matplotlib pick the format from it)."""
-    path = Path(path)
-    _refuse_link(path)
-    if path.is_dir():
-        raise OutputError(f"{path}: is a folder, expected a file path")
-    if not path.parent.is_dir():
-        raise OutputError(f"{path}: folder {path.parent} does not exist")
-    tmp = path.with_name(f".{path.name}{PARTIAL_MARK}{os.getpid()}{suffix or path.suffix}")
+    target = AtomicTarget(path, suffix)
     try:
-        yield tmp
-        if not tmp.exists():
-            raise OutputError(f"{path}: nothing was written")
-        with open(tmp, "rb+") as f:  # what was written reaches the disk before the rename
-            os.fsync(f.fileno())
-        _refuse_link(path)
-        os.replace(tmp, path)
+        yield target.tmp
+        target.commit()
     except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
+        target.discard()
         raise
 
 
