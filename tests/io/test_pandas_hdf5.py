@@ -51,6 +51,7 @@ def test_both_layouts_read_like_pandas(tmp_path, fmt):
     assert t.bodyparts == ("nose", "neck") and t.xyl.shape == (3, 2, 3)
 
 
+@pytest.mark.filterwarnings("ignore::pandas.errors.PerformanceWarning")  # pandas: "will pickle object types"
 def test_an_object_column_is_refused_and_its_payload_never_runs(tmp_path):
     marker = tmp_path / "ran"
     df = _frame(object)
