@@ -30,9 +30,14 @@ from f2f_track.errors import DetectorError
 from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
 
-__all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path"]
+__all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path", "DEFAULT_MODEL", "RENDER_MODEL"]
 
 LAYOUTS = ("tensorflow", "pytorch")
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+#: The default model for real images: BlazePose's detector and "full" landmarks (models/README.md).
+DEFAULT_MODEL = MODELS_DIR / "blazepose_full.card.yaml"
+#: The render-trained model of the synthetic demo (fails on real photos: models/README.md).
+RENDER_MODEL = MODELS_DIR / "f2f_diver_small.onnx"
 #: A network input larger than this a side is not a keypoint model's (and would allocate gigabytes).
 MAX_INPUT_PX = 4096
 
@@ -229,20 +234,32 @@ class KeypointDetector:
         self._outputs = [card.scores_output] + ([card.locref_output] if card.locref_output else [])
 
     @classmethod
-    def load(cls, model_path, providers: Sequence[str] = ("CPUExecutionProvider",)) -> KeypointDetector:
-        """Read ``model_path`` (.onnx) and the card beside it (:func:`card_path`)."""
+    def load(cls, model_path=None, providers: Sequence[str] = ("CPUExecutionProvider",)):
+        """Read a model and its card: ``x.onnx`` with ``x.card.yaml`` beside it, or a card
+        (``.card.yaml``) naming its model files. Without ``model_path``, the default model for
+        real images (:data:`DEFAULT_MODEL`, BlazePose). A card of ``kind: blazepose`` gives a
+        :class:`~f2f_track.blazepose.BlazePoseDetector` (same calls: ``detect``, ``stereo``,
+        ``__call__``)."""
         import yaml
 
-        model_path = Path(model_path)
-        cpath = card_path(model_path)
+        model_path = DEFAULT_MODEL if model_path is None else Path(model_path)
+        cpath = model_path if model_path.name.endswith(".card.yaml") else card_path(model_path)
         if not model_path.is_file():
             raise DetectorError(f"{model_path}: no such model file")
         try:
-            card = ModelCard.from_dict(load_yaml(cpath.read_text(encoding="utf-8")), str(cpath))
+            doc = load_yaml(cpath.read_text(encoding="utf-8"))
         except OSError as exc:
             raise DetectorError(f"{cpath}: cannot read the model card ({exc})") from None
         except yaml.YAMLError as exc:
             raise DetectorError(f"{cpath}: invalid YAML ({exc})") from None
+        if isinstance(doc, dict) and doc.get("kind") == "blazepose":
+            from f2f_track.blazepose import BlazePoseCard, BlazePoseDetector
+
+            return BlazePoseDetector.from_card(BlazePoseCard.from_dict(doc, str(cpath)), cpath.parent, str(cpath),
+                                               providers)  # fmt: skip
+        if model_path == cpath:
+            raise DetectorError(f"{cpath}: a card of a one-network model is read with its .onnx file; give that")
+        card = ModelCard.from_dict(doc, str(cpath))
         import onnxruntime as ort
 
         try:

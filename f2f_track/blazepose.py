@@ -1,0 +1,350 @@
+"""BlazePose (MediaPipe Pose, "full" landmark model) through onnxruntime: keypoints of real people.
+
+Two networks, converted from the tflite files of the ``mediapipe==0.10.21`` wheel by
+``scripts/convert_blazepose.py`` (models/README.md gives the source, licence and checksums):
+
+1. **Person detector** (``pose_detection.onnx``, 224x224 RGB in [-1, 1], letterboxed): 2254 SSD
+   anchors, each a box and four keypoints (hip centre, a point on the circle that encloses the
+   body, shoulder centre, one on the upper body's circle), a score logit. Decoded as MediaPipe's
+   ``TensorsToDetectionsCalculator`` (anchors of ``SsdAnchorsCalculator``, weighted NMS at IoU
+   0.3, score 0.5).
+2. **Landmarks** (``pose_landmark_full.onnx``, 256x256 RGB in [0, 1]) on a region of interest
+   aligned with the body: centred on the hip centre, turned so that the body's axis points up,
+   its side 1.25 times the enclosing circle's diameter. 39 landmarks ``(x, y, z, visibility,
+   presence)`` in crop pixels (33 of the body, then the next frame's alignment points) and a
+   presence score.
+
+Our six keypoints (:data:`~f2f_track.keypoints.KEYPOINTS`): the nose bridge is the midpoint of
+the eyes, the neck that of the shoulders, the person's own left and right shoulders and hips.
+The likelihood of each is the person's presence score times the landmark's visibility (the
+lower of the two for a midpoint). In a stream (:meth:`BlazePoseDetector.stereo`), each view's
+region of interest comes from the previous frame's landmarks; the detector runs again when the
+presence score falls below ``min_presence`` (the person is lost) or on the first frame.
+
+onnxruntime is imported when the model is loaded, not with the package.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from f2f_track.errors import DetectorError
+from f2f_track.keypoints import N_KEYPOINTS
+
+__all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
+           "LANDMARKS"]  # fmt: skip
+
+#: BlazePose's 33 body landmarks, in the model's order (the person's own left and right).
+LANDMARKS = (
+    "nose", "left_eye_inner", "left_eye", "left_eye_outer", "right_eye_inner", "right_eye", "right_eye_outer",
+    "left_ear", "right_ear", "mouth_left", "mouth_right", "left_shoulder", "right_shoulder", "left_elbow",
+    "right_elbow", "left_wrist", "right_wrist", "left_pinky", "right_pinky", "left_index", "right_index",
+    "left_thumb", "right_thumb", "left_hip", "right_hip", "left_knee", "right_knee", "left_ankle", "right_ankle",
+    "left_heel", "right_heel", "left_foot_index", "right_foot_index",
+)  # fmt: skip
+_EYES, _SHOULDERS = (2, 5), (11, 12)
+_OURS = ((2, 5), (11, 12), (11, 11), (12, 12), (23, 23), (24, 24))  # each of our six: the mean of two landmarks
+_ROI_CENTER, _ROI_SCALE = 33, 34  # the landmark model's alignment points for the next frame
+DETECTOR_SIZE, LANDMARK_SIZE = 224, 256
+N_ANCHORS = 2254
+
+
+def _sigmoid(x):
+    return 1.0 / (1.0 + np.exp(-np.clip(x, -100.0, 100.0)))
+
+
+def ssd_anchors(size: int = DETECTOR_SIZE, strides=(8, 16, 32, 32, 32), per_layer: int = 2) -> np.ndarray:
+    """Anchor centres (2254, 2), normalised to the detector's input, in the network's order:
+    MediaPipe's ``SsdAnchorsCalculator`` with fixed-size anchors (layers of equal stride share
+    one feature map, ``per_layer`` anchors each), offsets 0.5."""
+    out = []
+    n = 0
+    while n < len(strides):
+        same = 1
+        while n + same < len(strides) and strides[n + same] == strides[n]:
+            same += 1
+        cells = math.ceil(size / strides[n])
+        y, x = np.mgrid[0:cells, 0:cells]
+        centres = np.stack([(x.ravel() + 0.5) / cells, (y.ravel() + 0.5) / cells], axis=1)
+        out.append(np.repeat(centres, per_layer * same, axis=0))
+        n += same
+    return np.concatenate(out)
+
+
+_ANCHORS = ssd_anchors()
+
+
+def _iou(box: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """IoU of one (cx, cy, w, h) box with many."""
+    lo = np.maximum(box[:2] - box[2:] / 2, boxes[:, :2] - boxes[:, 2:] / 2)
+    hi = np.minimum(box[:2] + box[2:] / 2, boxes[:, :2] + boxes[:, 2:] / 2)
+    inter = np.prod(np.clip(hi - lo, 0.0, None), axis=1)
+    return inter / np.maximum(box[2] * box[3] + boxes[:, 2] * boxes[:, 3] - inter, 1e-12)
+
+
+def decode_detections(raw_boxes: np.ndarray, raw_scores: np.ndarray, min_score: float = 0.5, iou: float = 0.3
+                      ) -> list[tuple[float, np.ndarray, np.ndarray]]:  # fmt: skip
+    """People found by the detector, most confident first: ``(score, box (4,) cx, cy, w, h,
+    keypoints (4, 2))``, normalised to the detector's input; weighted non-maximum suppression."""
+    raw_boxes = np.asarray(raw_boxes, dtype=np.float64).reshape(N_ANCHORS, 12)
+    scores = _sigmoid(np.asarray(raw_scores, dtype=np.float64).reshape(N_ANCHORS))
+    keep = np.flatnonzero(scores >= min_score)
+    if keep.size == 0:
+        return []
+    vals = raw_boxes[keep] / DETECTOR_SIZE
+    vals[:, 0::2] += _ANCHORS[keep, :1]  # x of the centre and of each keypoint
+    vals[:, 1::2] += _ANCHORS[keep, 1:]
+    vals[:, 2:4] -= _ANCHORS[keep]  # w, h are not offsets
+    s = scores[keep]
+    order = np.argsort(-s)
+    vals, s = vals[order], s[order]
+    out = []
+    remaining = np.ones(len(s), bool)
+    while remaining.any():
+        top = int(np.flatnonzero(remaining)[0])
+        group = remaining & (_iou(vals[top, :4], vals[:, :4]) > iou)
+        w = s[group] / s[group].sum()
+        merged = (vals[group] * w[:, None]).sum(axis=0)
+        out.append((float(s[top]), merged[:4], merged[4:].reshape(4, 2)))
+        remaining &= ~group
+    return out
+
+
+@dataclass(frozen=True)
+class Roi:
+    """A square region of interest in image pixels: centre, side, and the turn (radians, in the
+    image: positive turns the crop's up clockwise) that brings the body's axis upright."""
+
+    cx: float
+    cy: float
+    side: float
+    rotation: float
+
+    def crop_to_image(self, size: int) -> np.ndarray:
+        """Affine (2, 3): crop pixel (a, b) of a ``size`` crop -> image pixel."""
+        c, s = math.cos(self.rotation), math.sin(self.rotation)
+        A = np.array([[c, -s], [s, c]]) * (self.side / size)
+        t = np.array([self.cx, self.cy]) - A @ np.full(2, (size - 1) / 2.0)
+        return np.hstack([A, t[:, None]])
+
+
+def roi_from_points(center, scale_point, enlarge: float = 1.25) -> Roi:
+    """MediaPipe's alignment: centred on ``center``, side ``2 |scale_point - center| * enlarge``,
+    turned so that ``scale_point`` lies straight above ``center``."""
+    (x0, y0), (x1, y1) = center, scale_point
+    rotation = math.pi / 2 - math.atan2(-(y1 - y0), x1 - x0)
+    rotation = (rotation + math.pi) % (2 * math.pi) - math.pi
+    return Roi(float(x0), float(y0), float(2.0 * math.hypot(x1 - x0, y1 - y0) * enlarge), rotation)
+
+
+@dataclass(frozen=True)
+class BlazePoseCard:
+    """The card of the two-stage model (``kind: blazepose`` in its YAML, models/README.md):
+    the two ONNX files (beside the card) and their sha256; ``pcutoff`` (the likelihood below
+    which a keypoint is not used, chosen from the likelihood-versus-error table on real photos);
+    ``min_detection_score`` of the person detector; ``min_presence``: below it the landmark
+    model has lost the person and the detector runs again."""
+
+    detector: str
+    detector_sha256: str
+    landmarks: str
+    landmarks_sha256: str
+    pcutoff: float = 0.5
+    min_detection_score: float = 0.5
+    min_presence: float = 0.5
+    name: str = "blazepose_full"
+    description: str = ""
+    licence: str = ""
+    source: str = ""
+
+    @classmethod
+    def from_dict(cls, d: dict, source: str = "card") -> BlazePoseCard:
+        d = {k: v for k, v in d.items() if k != "kind"}
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise DetectorError(f"{source}: unknown card fields {unknown}")
+        missing = [n for n in ("detector", "detector_sha256", "landmarks", "landmarks_sha256") if n not in d]
+        if missing:
+            raise DetectorError(f"{source}: missing card field(s) {missing}")
+        for name in ("detector", "landmarks"):
+            v = d[name]
+            if not isinstance(v, str) or Path(v).name != v or not v.endswith(".onnx"):
+                raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected an .onnx file name beside "
+                                    "the card")  # fmt: skip
+            digest = d[f"{name}_sha256"]
+            if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+                raise DetectorError(f"{source}: card field '{name}_sha256' = {digest!r}, expected 64 hex digits")
+        for name in ("pcutoff", "min_detection_score", "min_presence"):
+            v = d.get(name, getattr(cls, name))
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0:
+                raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected a number in [0, 1]")
+        return cls(**d)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+class BlazePoseDetector:
+    """The two BlazePose networks and, per view of a stream, the region of interest to use next.
+
+    ``detect(images)`` treats each image on its own (the person detector, then the landmarks);
+    ``stereo(left, right)`` keeps each view's region of interest from frame to frame.
+    ``detect(images, rois=...)`` takes the regions of interest from the caller (a person's box,
+    a tracker's prediction: :meth:`roi_from_box`).
+    """
+
+    def __init__(self, detector_session, landmark_session, card: BlazePoseCard, source: str = "model"):
+        self.card, self.source = card, source
+        self._det, self._lmk = detector_session, landmark_session
+        for sess, size, what in ((detector_session, DETECTOR_SIZE, "detector"),
+                                 (landmark_session, LANDMARK_SIZE, "landmarks")):  # fmt: skip
+            shape = sess.get_inputs()[0].shape
+            if list(shape[1:]) != [size, size, 3]:
+                raise DetectorError(f"{source}: the {what} model's input is {shape}, expected (1, {size}, {size}, 3)")
+        self._det_in = detector_session.get_inputs()[0].name
+        self._lmk_in = landmark_session.get_inputs()[0].name
+        outs = {o.name: o.shape for o in landmark_session.get_outputs()}
+        self._lmk_out = [n for n, s in outs.items() if s[-1] == 195] + [n for n, s in outs.items() if s[-1] == 1 and
+                                                                       len(s) == 2]  # fmt: skip
+        det_outs = {o.name: o.shape for o in detector_session.get_outputs()}
+        self._det_out = [n for n, s in det_outs.items() if s[-1] == 12] + [n for n, s in det_outs.items() if s[-1] == 1]
+        if len(self._lmk_out) != 2 or len(self._det_out) != 2:
+            raise DetectorError(f"{source}: the models' outputs {sorted(outs)} / {sorted(det_outs)} are not "
+                                "BlazePose's (landmarks (1, 195) and presence (1, 1); boxes (1, 2254, 12) and "
+                                "scores (1, 2254, 1))")  # fmt: skip
+        self._rois: dict[int, Roi | None] = {}
+        self.stats = {"detections": 0, "tracked": 0, "lost": 0}
+
+    @classmethod
+    def from_card(cls, card: BlazePoseCard, folder: Path, source: str,
+                  providers: Sequence[str] = ("CPUExecutionProvider",)) -> BlazePoseDetector:  # fmt: skip
+        import onnxruntime as ort
+
+        sessions = []
+        for name, digest in ((card.detector, card.detector_sha256), (card.landmarks, card.landmarks_sha256)):
+            path = folder / name
+            if not path.is_file():
+                raise DetectorError(f"{source}: the model file {path} is missing")
+            got = _sha256(path)
+            if got != digest:
+                raise DetectorError(f"{path}: sha256 {got} is not the card's {digest}: not the model the card "
+                                    "describes")  # fmt: skip
+            opts = ort.SessionOptions()
+            opts.intra_op_num_threads = 2
+            try:
+                sessions.append(ort.InferenceSession(str(path), opts, providers=list(providers)))
+            except Exception as exc:  # onnxruntime's own exception types
+                raise DetectorError(f"{path}: onnxruntime cannot load it ({exc})") from None
+        return cls(sessions[0], sessions[1], card, source)
+
+    # ---- the two stages --------------------------------------------------------------------
+
+    def find_people(self, image: np.ndarray) -> list[tuple[float, Roi]]:
+        """Every person the detector finds, most confident first, with the region of interest
+        of each (image pixels)."""
+        h, w = image.shape[:2]
+        s = DETECTOR_SIZE / max(w, h)
+        rw, rh = max(1, round(w * s)), max(1, round(h * s))
+        px, py = (DETECTOR_SIZE - rw) // 2, (DETECTOR_SIZE - rh) // 2
+        canvas = np.zeros((DETECTOR_SIZE, DETECTOR_SIZE, 3), np.uint8)
+        canvas[py : py + rh, px : px + rw] = cv2.resize(image, (rw, rh), interpolation=cv2.INTER_AREA)
+        x = canvas[None, :, :, ::-1].astype(np.float32) / 127.5 - 1.0
+        boxes, scores = self._det.run(self._det_out, {self._det_in: x})
+        self.stats["detections"] += 1
+        out = []
+        for score, _, kps in decode_detections(boxes, scores, self.card.min_detection_score):
+            pts = (kps * DETECTOR_SIZE - (px, py)) / (rw / w, rh / h) - 0.5  # image pixels, centres at integers
+            out.append((score, roi_from_points(pts[0], pts[1])))
+        return out
+
+    def landmarks(self, image: np.ndarray, roi: Roi) -> tuple[np.ndarray, float, Roi]:
+        """The 39 landmarks (39, 5) ``(u_px, v_px, z, visibility, presence)`` in image pixels,
+        the presence score, and the region of interest for the next frame."""
+        M = roi.crop_to_image(LANDMARK_SIZE)
+        crop = cv2.warpAffine(image, M, (LANDMARK_SIZE, LANDMARK_SIZE), flags=cv2.WARP_INVERSE_MAP | cv2.INTER_LINEAR,
+                              borderMode=cv2.BORDER_CONSTANT)  # fmt: skip
+        x = crop[None, :, :, ::-1].astype(np.float32) / 255.0
+        raw, presence = self._lmk.run(self._lmk_out, {self._lmk_in: x})
+        lm = np.asarray(raw, dtype=np.float64).reshape(39, 5).copy()
+        uv = lm[:, :2] - 0.5  # crop pixels, centres at integers
+        lm[:, :2] = uv @ M[:, :2].T + M[:, 2]
+        lm[:, 3:] = _sigmoid(lm[:, 3:])
+        p = float(np.asarray(presence).ravel()[0])
+        p = p if 0.0 <= p <= 1.0 else float(_sigmoid(p))
+        return lm, p, roi_from_points(lm[_ROI_CENTER, :2], lm[_ROI_SCALE, :2])
+
+    @staticmethod
+    def roi_from_box(x0: float, y0: float, x1: float, y1: float, enlarge: float = 1.0) -> Roi:
+        """An upright square region of interest around a person's box (pixels)."""
+        return Roi((x0 + x1) / 2, (y0 + y1) / 2, max(x1 - x0, y1 - y0) * enlarge, 0.0)
+
+    def keypoints(self, landmarks: np.ndarray, presence: float) -> np.ndarray:
+        """Our six keypoints (6, 3) ``(u_px, v_px, likelihood)`` from the 39 landmarks."""
+        out = np.empty((N_KEYPOINTS, 3))
+        for k, (a, b) in enumerate(_OURS):
+            out[k, :2] = 0.5 * (landmarks[a, :2] + landmarks[b, :2])
+            out[k, 2] = presence * min(landmarks[a, 3], landmarks[b, 3])
+        return out
+
+    # ---- the detector's interface ----------------------------------------------------------
+
+    @staticmethod
+    def _check_image(image, index: int) -> np.ndarray:
+        a = np.asarray(image)
+        if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8 or min(a.shape[:2]) < 1:
+            raise DetectorError(f"image {index}: expected an (H, W, 3) uint8 BGR array, got {a.dtype} {a.shape}")
+        if min(a.shape[:2]) < 16:
+            raise DetectorError(f"image {index}: {a.shape[1]}x{a.shape[0]} px is too small for the region of "
+                                "interest (at least 16 px a side)")  # fmt: skip
+        return a
+
+    def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
+        if roi is not None:
+            lm, presence, nxt = self.landmarks(image, roi)
+            if presence >= self.card.min_presence:
+                self.stats["tracked"] += 1
+                return self.keypoints(lm, presence), nxt
+            self.stats["lost"] += 1
+        people = self.find_people(image)
+        if not people:
+            return np.full((N_KEYPOINTS, 3), np.nan), None
+        lm, presence, nxt = self.landmarks(image, people[0][1])
+        kp = self.keypoints(lm, presence)
+        return kp, (nxt if presence >= self.card.min_presence else None)
+
+    def detect(self, images: Sequence[np.ndarray], rois: Sequence[Roi | None] | None = None) -> list[np.ndarray]:
+        """Keypoints (6, 3) of each image on its own (or in ``rois``); NaN rows where no person
+        is found."""
+        images = [self._check_image(im, n) for n, im in enumerate(images)]
+        rois = [None] * len(images) if rois is None else list(rois)
+        return [self._one(im, r)[0] for im, r in zip(images, rois, strict=True)]
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        return self.detect([image])[0]
+
+    def reset(self) -> None:
+        """Forget the regions of interest of the stream (the next frame detects afresh)."""
+        self._rois.clear()
+
+    def stereo(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both views of a frame of a stream, each from its previous frame's region of interest."""
+        if np.shape(left)[:2] != np.shape(right)[:2]:
+            raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
+        out = []
+        for view, im in enumerate((left, right)):
+            kp, self._rois[view] = self._one(self._check_image(im, view), self._rois.get(view))
+            out.append(kp)
+        return out[0], out[1]
