@@ -228,23 +228,30 @@ class DetectorBench:
         return 1e3 / self.frame_median_ms
 
 
-def bench_detector(rig: StereoRig, model_path, frames: int = 90, seed: int = 0) -> DetectorBench:
-    """Images per second of the model alone at its input size (batches of two, as a stereo frame
-    goes), and the end-to-end latency per stereo frame (preprocess, detect both views, decode,
-    track) on a rendered dive; rendering is not timed."""
+def bench_detector(rig: StereoRig, model_path=None, frames: int = 90, seed: int = 0) -> DetectorBench:
+    """Images per second of the model alone (a one-network model at its input size, batches of
+    two as a stereo frame goes; a two-stage model's landmark network on one crop), and the
+    end-to-end latency per stereo frame (preprocess, detect both views, decode, track) on a
+    rendered dive; rendering is not timed. ``model_path`` None: the default model."""
+    from f2f_track.blazepose import LANDMARK_SIZE, BlazePoseDetector
     from f2f_track.detect import KeypointDetector
     from f2f_track.sim.scenes import scenario_frames
 
     det = KeypointDetector.load(model_path)
-    W, H = det.card.input_size
-    shape = (2, 3, H, W) if det.card.input_layout == "NCHW" else (2, H, W, 3)
-    feed = {det.session.get_inputs()[0].name: np.zeros(shape, np.float32)}
-    det.session.run(None, feed)
+    if isinstance(det, BlazePoseDetector):
+        size = (LANDMARK_SIZE, LANDMARK_SIZE)
+        session, shape, per_run = det._lmk, (1, LANDMARK_SIZE, LANDMARK_SIZE, 3), 1
+    else:
+        W, H = size = det.card.input_size
+        session, per_run = det.session, 2
+        shape = (2, 3, H, W) if det.card.input_layout == "NCHW" else (2, H, W, 3)
+    feed = {session.get_inputs()[0].name: np.zeros(shape, np.float32)}
+    session.run(None, feed)
     reps = 20
     t0 = time.perf_counter()
     for _ in range(reps):
-        det.session.run(None, feed)
-    images_per_s = 2 * reps / (time.perf_counter() - t0)
+        session.run(None, feed)
+    images_per_s = per_run * reps / (time.perf_counter() - t0)
     spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=frames / 15.0)
     sc = make_scenario(spec, rig, DetectorModel(), seed=seed)
     tracker = Tracker(rig)
@@ -258,8 +265,40 @@ def bench_detector(rig: StereoRig, model_path, frames: int = 90, seed: int = 0) 
         pair.append(t1 - t0)
         total.append(t2 - t0)
     total_ms = np.array(total[10:]) * 1e3
-    return DetectorBench(str(model_path), (W, H), float(images_per_s), float(np.median(pair[10:]) * 1e3),
+    return DetectorBench(str(det.source), size, float(images_per_s), float(np.median(pair[10:]) * 1e3),
                          float(np.median(total_ms)), float(np.percentile(total_ms, 99)), len(total))  # fmt: skip
+
+
+def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("clear",), preprocess="none",
+                          progress=None) -> list[dict]:  # fmt: skip
+    """Each model (None: the default) on every labelled person of ``labels`` (COCO keypoint
+    JSON files; ``images`` the folder of each, default beside it), through each underwater look
+    of :data:`~f2f_track.sim.render.WATER_LOOKS` and the ``preprocess`` of
+    :data:`~f2f_track.detector_eval.PREPROCESS`. One row per (model, look): the
+    :class:`~f2f_track.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
+    ``pcutoff`` used (the card's) and ``preprocess``."""
+    from f2f_track.detect import KeypointDetector
+    from f2f_track.detector_eval import PREPROCESS, detect_people, score
+    from f2f_track.io.labels import read_coco_keypoints
+    from f2f_track.sim.render import underwater_look
+
+    images = [None] * len(labels) if images is None else list(images)
+    people = [p for f, d in zip(labels, images, strict=True) for p in read_coco_keypoints(f, d, bodyparts)]
+    pre = PREPROCESS[preprocess]
+    rows = []
+    for model in models:
+        det = KeypointDetector.load(model)
+        for look in looks:
+
+            def transform(im, look=look):
+                im = underwater_look(im, look)
+                return im if pre is None else pre(im)
+
+            results = detect_people(det, people, transform=transform, progress=progress)
+            s = score(results, det.card.pcutoff)
+            rows.append({"model": str(det.source), "look": look, "preprocess": preprocess,
+                         "pcutoff": det.card.pcutoff, **s.as_dict()})  # fmt: skip
+    return rows
 
 
 @dataclass(frozen=True)

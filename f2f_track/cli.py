@@ -10,12 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL
 from f2f_track.errors import F2FError
 from f2f_track.io.outputs import atomic_image, atomic_text, check_output_folder, check_outputs
 
 __all__ = ["main"]
-
-DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
 
 
 class _Progress:
@@ -361,15 +360,58 @@ def _bench_accuracy(args) -> None:
 
 
 def _bench_detector(args) -> None:
+    if args.labels:
+        return _bench_detector_labels(args)
     from f2f_track.bench import bench_detector
 
     rig = _load_rig(args.rig)
-    r = bench_detector(rig, args.model, args.frames, args.seed)
-    print(f"detector bench: {r.model}, input {r.input_size[0]}x{r.input_size[1]}, rig {rig.size[0]}x{rig.size[1]}")
-    print(f"  model alone     {r.images_per_s:7.1f} images/s (batches of two)")
-    print(f"  detect a pair   median {r.detect_pair_median_ms:6.1f} ms (resize, normalise, one call, decode)")
-    print(f"  end to end      median {r.frame_median_ms:6.1f} ms, p99 {r.frame_p99_ms:6.1f} ms per stereo frame "
-          f"(both views + tracker) = {r.frames_per_s:.1f} frames/s over {r.frames} rendered frames")  # fmt: skip
+    for model in args.model or [None]:
+        r = bench_detector(rig, model, args.frames, args.seed)
+        print(f"detector bench: {r.model}, input {r.input_size[0]}x{r.input_size[1]}, rig {rig.size[0]}x{rig.size[1]}")
+        print(f"  model alone     {r.images_per_s:7.1f} images/s")
+        print(f"  detect a pair   median {r.detect_pair_median_ms:6.1f} ms (both views: preprocess, inference, decode)")
+        print(f"  end to end      median {r.frame_median_ms:6.1f} ms, p99 {r.frame_p99_ms:6.1f} ms per stereo frame "
+              f"(both views + tracker) = {r.frames_per_s:.1f} frames/s over {r.frames} rendered frames")  # fmt: skip
+
+
+def _bench_detector_labels(args) -> None:
+    import json
+
+    from f2f_track.bench import bench_detector_labels
+    from f2f_track.errors import LogFormatError
+    from f2f_track.io.deeplabcut import parse_bodypart_map
+    from f2f_track.keypoints import KEYPOINTS
+
+    if args.images and len(args.images) != len(args.labels):
+        raise LogFormatError(f"--images: give one folder per --labels file ({len(args.labels)}), or none")
+    if args.json is not None:
+        check_outputs([args.json], list(args.labels), args.force)
+    mapping = None
+    if args.bodyparts is not None:  # {bodypart: keypoint(s)} -> {keypoint: (bodypart, ...)}
+        mapping = {k: [] for k in KEYPOINTS}
+        for part, targets in parse_bodypart_map(args.bodyparts).items():
+            for t in (targets,) if isinstance(targets, str) else targets:
+                if t not in mapping:
+                    raise LogFormatError(f"--bodyparts: {part!r} maps to {t!r}, not one of {KEYPOINTS}")
+                mapping[t].append(part)
+        mapping = {k: tuple(v) for k, v in mapping.items() if v}
+    rows = bench_detector_labels(args.model or [None], args.labels, args.images or None, mapping, args.water,
+                                 args.preprocess)  # fmt: skip
+    print(f"{'model':34} {'look':10} {'people':>6} {'PCK@0.2':>7} {'clear':>11} {'detected':>8} {'swaps':>9} "
+          f"{'med err':>7} {'ms/crop':>7}")  # fmt: skip
+    for r in rows:
+        print(f"{Path(r['model']).name:34} {r['look']:10} {r['people']:6d} {r['pck']:7.3f} "
+              f"{r['clear_pck']:6.3f} n={r['clear_people']:<2d} {r['detected_rate']:8.3f} "
+              f"{r['swap_rate']:5.3f} /{r['swap_pairs']:<2d} {r['median_error_torso']:7.3f} {r['ms_per_crop']:7.1f}")
+    for r in rows:
+        print(f"\n{Path(r['model']).name}, {r['look']}: PCK@0.2 per keypoint "
+              + ", ".join(f"{k} {v:.2f}" for k, v in r["pck_per_keypoint"].items()))
+        print(f"  likelihood    n    PCK  median error / torso (cut-off {r['pcutoff']})")
+        for lo, hi, n, pck, med in r["likelihood_table"]:
+            print(f"  {lo:4.2f}-{hi:4.2f} {n:4d} {pck:6.2f} {med:8.3f}")
+    if args.json is not None:
+        atomic_text(args.json, json.dumps(rows, indent=1, default=float))
+        print(f"wrote {args.json}")
 
 
 CAMERA_MOTIONS = ("none", "odometry", "commanded")
@@ -602,7 +644,8 @@ def _parser_servo(sub) -> None:
     sv.add_argument("--out", type=Path, default=None, help="folder for servo.json and the figures")
     sv.add_argument("--images", action="store_true",
                     help="render both views every frame and detect with --model instead of the error model")
-    sv.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
+    sv.add_argument("--model", type=Path, default=RENDER_MODEL,
+                    help="with --images: the keypoint model (default: the render-trained one)")  # fmt: skip
     sv.set_defaults(func=_servo)
 
 
@@ -668,7 +711,8 @@ def _parser_demo(sub) -> None:
     demo.add_argument("--out", type=Path, default=Path("demo_out"), help="folder for the plots and metrics")
     _add_force(demo)
     demo.add_argument("--images", action="store_true", help="render a stereo dive, detect keypoints, track")
-    demo.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="with --images: the ONNX keypoint model")
+    demo.add_argument("--model", type=Path, default=RENDER_MODEL,
+                      help="with --images: the keypoint model (default: the render-trained one)")  # fmt: skip
     demo.add_argument("--duration-s", type=_positive, default=10.0, help="with --images: length of the dive, seconds")
     demo.add_argument("--seed", type=_seed, default=0, help="with --images: random seed")
     demo.add_argument("--scenario", default="side_on", choices=tuple(SCENARIOS), help="with --images: the dive")
@@ -737,7 +781,9 @@ def _parser_track(sub) -> None:
     tr.add_argument("--left-topic", help="left image topic in --bag")
     tr.add_argument("--right-topic", help="right image topic in --bag")
     _add_rig(tr)
-    tr.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
+    tr.add_argument("--model", type=Path, default=DEFAULT_MODEL,
+                    help="keypoint model: an .onnx with its card beside it, or a .card.yaml (default: BlazePose, "
+                         "for real images)")  # fmt: skip
     tr.add_argument("--out", type=Path, default=Path("track_out"), help="folder for log.jsonl and overlays")
     _add_force(tr)
     tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")
@@ -762,11 +808,26 @@ def _parser_bench_tracker(sub) -> None:
 
 
 def _parser_bench_detector(sub) -> None:
-    bd = sub.add_parser("detector", help="keypoint model speed, and end-to-end frame latency")
+    bd = sub.add_parser("detector", help="keypoint model speed end to end; with --labels, accuracy on labelled images")
     _add_rig(bd)
-    bd.add_argument("--model", type=Path, default=DEFAULT_MODEL, help="ONNX keypoint model with its card beside it")
+    bd.add_argument("--model", type=Path, nargs="+", default=None,
+                    help="models (an .onnx with its card beside it, or a .card.yaml), side by side; default: the "
+                         "default model for real images")  # fmt: skip
     bd.add_argument("--frames", type=_count, default=90, help="rendered stereo frames to time end to end")
     bd.add_argument("--seed", type=_seed, default=0, help="random seed")
+    bd.add_argument("--labels", type=Path, nargs="+", default=None,
+                    help="COCO keypoint JSON files of labelled people: score the models on them")  # fmt: skip
+    bd.add_argument("--images", type=Path, nargs="+", default=None,
+                    help="with --labels: the image folder of each file (default: beside it)")  # fmt: skip
+    bd.add_argument("--bodyparts", default=None,
+                    help="with --labels: YAML/JSON map {label name: keypoint or [keypoints]} (default: eyes -> "
+                         "nose_bridge, shoulders -> neck, shoulders and hips by name)")  # fmt: skip
+    bd.add_argument("--water", nargs="+", default=["clear"], choices=("clear", "water_3m", "turbid_3m", "dark"),
+                    help="with --labels: also through these underwater looks")  # fmt: skip
+    bd.add_argument("--preprocess", default="none", choices=("none", "gray_world", "clahe", "gray_world+clahe"),
+                    help="with --labels: image preprocessing before the detector")  # fmt: skip
+    bd.add_argument("--json", type=Path, default=None, help="with --labels: write the rows as JSON")
+    bd.add_argument("--force", action="store_true", help="replace an existing --json file")
     bd.set_defaults(func=_bench_detector)
 
 

@@ -18,6 +18,7 @@ renders; it is not a photorealistic model of real divers.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import cv2
@@ -304,3 +305,29 @@ def render_stereo(rig: StereoRig, body2cam: np.ndarray, shape_body: np.ndarray, 
         out[view] = (_water(img, depth, water, rng), uv, _visibility(uv, P, depth, occlusion_tol_m), depth)
     (li, lu, lv, ld), (ri, ru, rv, rd) = out["left"], out["right"]
     return StereoRender(li, ri, lu, ru, lv, rv, ld, rd)
+
+
+#: Conditions for a real photo seen through water (``f2f-track bench detector --water``):
+#: ``(distance_m, Water, brightness)``; the photo's pixels all at that distance.
+WATER_LOOKS = {
+    "clear": None,
+    "water_3m": (3.0, Water(snow=0, blur_px=0.0), 1.0),
+    "turbid_3m": (3.0, Water(attenuation_per_m=(0.15, 0.2, 0.9), veiling_bgr=(120.0, 150.0, 60.0), snow=300,
+                             blur_px=1.2, noise=4.0), 1.0),  # fmt: skip
+    "dark": (2.0, Water(snow=0, blur_px=0.0, noise=6.0), 0.25),
+}
+
+
+def underwater_look(image: np.ndarray, look: str, seed: int = 0) -> np.ndarray:
+    """A photo as the camera would see it through water (:data:`WATER_LOOKS`): every pixel
+    attenuated and veiled as at the look's distance (the renderer's own water model), light
+    from above, backscattered snow, blur, noise, the veiling light scaled by ``brightness``
+    (low light)."""
+    spec = WATER_LOOKS[look]
+    if spec is None:
+        return image
+    distance_m, water, brightness = spec
+    water = dataclasses.replace(water, veiling_bgr=tuple(v * brightness for v in water.veiling_bgr))
+    img = image.astype(np.float32) * brightness
+    depth = np.full(image.shape[:2], distance_m, np.float32)
+    return _water(img, depth, water, np.random.default_rng(seed))
