@@ -1,0 +1,155 @@
+"""The BlazePose pipeline: anchors, decoding, alignment, the card's checks, and real photos."""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from f2f_track.blazepose import (
+    DETECTOR_SIZE,
+    LANDMARK_SIZE,
+    N_ANCHORS,
+    BlazePoseDetector,
+    Roi,
+    decode_detections,
+    roi_from_points,
+    ssd_anchors,
+)
+from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL, KeypointDetector
+from f2f_track.errors import DetectorError
+
+REPO = Path(__file__).resolve().parent.parent
+PEOPLE = REPO.parent / "shared" / "data" / "people-dev"
+LABELS = {
+    "ochuman": "ochuman/test_ochuman.json",
+    "crowdpose": "crowdpose/test_crowdpose.json",
+    "aic": "aic/test_aic.json",
+    "posetrack18": "posetrack18/annotations/test_posetrack18_val.json",
+}
+
+
+@pytest.fixture(scope="module")
+def blazepose() -> BlazePoseDetector:
+    return KeypointDetector.load()
+
+
+def test_the_anchors_are_mediapipes_layout():
+    a = ssd_anchors()
+    assert a.shape == (N_ANCHORS, 2)
+    # stride 8: 28 x 28 cells, two anchors each, row-major from the top-left cell's centre
+    assert np.allclose(a[0], [0.5 / 28, 0.5 / 28]) and np.allclose(a[1], a[0]) and np.allclose(a[2], [1.5 / 28, 0.5 / 28])
+    assert np.allclose(a[1568], [0.5 / 14, 0.5 / 14])  # stride 16 starts after 28*28*2
+    assert np.allclose(a[1568 + 392 : 1568 + 392 + 6], [0.5 / 7, 0.5 / 7])  # three stride-32 layers share a map
+
+
+def test_decoding_places_a_box_and_its_keypoints_at_their_anchor():
+    boxes = np.zeros((N_ANCHORS, 12))
+    scores = np.full(N_ANCHORS, -10.0)
+    k = 1568 + 2 * (14 * 5 + 3)  # stride 16, cell (row 5, col 3)
+    boxes[k, :4] = [2.0, -3.0, 50.0, 80.0]  # offsets in input pixels; w, h
+    boxes[k, 4:6] = [10.0, 20.0]
+    scores[k] = 3.0
+    scores[k + 1] = 2.0  # the same place: suppressed into the first, weighted by score
+    boxes[k + 1] = boxes[k]
+    (score, box, kps), *rest = decode_detections(boxes, scores)
+    assert not rest
+    assert score == pytest.approx(1 / (1 + math.exp(-3.0)))
+    cx, cy = (3 + 0.5) / 14, (5 + 0.5) / 14
+    assert np.allclose(box, [cx + 2 / DETECTOR_SIZE, cy - 3 / DETECTOR_SIZE, 50 / DETECTOR_SIZE, 80 / DETECTOR_SIZE])
+    assert np.allclose(kps[0], [cx + 10 / DETECTOR_SIZE, cy + 20 / DETECTOR_SIZE])
+
+
+def test_an_upright_body_gives_an_unturned_roi_and_a_crop_maps_back():
+    roi = roi_from_points((300.0, 400.0), (300.0, 250.0))
+    assert roi.rotation == pytest.approx(0.0) and roi.side == pytest.approx(2 * 150 * 1.25)
+    lying = roi_from_points((300.0, 400.0), (450.0, 400.0))  # head to the image's right
+    assert lying.rotation == pytest.approx(math.pi / 2)
+    M = lying.crop_to_image(LANDMARK_SIZE)
+    centre = M[:, :2] @ np.full(2, (LANDMARK_SIZE - 1) / 2) + M[:, 2]
+    top = M[:, :2] @ np.array([(LANDMARK_SIZE - 1) / 2, 0.0]) + M[:, 2]
+    assert np.allclose(centre, [300, 400])
+    assert top[0] > 300 + 0.4 * lying.side and top[1] == pytest.approx(400)  # the crop's up is the head's way
+
+
+def test_the_default_model_is_blazepose_and_the_render_model_is_not(blazepose):
+    assert isinstance(blazepose, BlazePoseDetector)
+    assert DEFAULT_MODEL.is_file() and RENDER_MODEL.is_file()
+    total = sum(p.stat().st_size for p in DEFAULT_MODEL.parent.glob("*.onnx"))
+    assert total <= 30e6
+
+
+def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
+    for f in DEFAULT_MODEL.parent.glob("blazepose*"):
+        shutil.copy(f, tmp_path / f.name)
+    shutil.copy(tmp_path / "blazepose_detector.onnx", tmp_path / "blazepose_landmarks_full.onnx")
+    with pytest.raises(DetectorError, match="sha256 .* not the card's"):
+        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+    (tmp_path / "blazepose_landmarks_full.onnx").unlink()
+    with pytest.raises(DetectorError, match="blazepose_landmarks_full.onnx is missing"):
+        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+
+
+def test_a_malformed_card_names_its_field(tmp_path):
+    text = DEFAULT_MODEL.read_text()
+    for old, new, field in (("pcutoff: 0.5", "pcutoff: 7", "pcutoff"),
+                            ("detector: blazepose_detector.onnx", "detector: ../x.onnx", "detector"),
+                            ("kind: blazepose", "kind: blazepose\nlayers: 3", "unknown card fields")):  # fmt: skip
+        card = tmp_path / "m.card.yaml"
+        card.write_text(text.replace(old, new))
+        with pytest.raises(DetectorError, match=field):
+            KeypointDetector.load(card)
+
+
+def test_images_too_small_for_the_roi_are_refused(blazepose):
+    with pytest.raises(DetectorError, match="too small"):
+        blazepose(np.zeros((8, 200, 3), np.uint8))
+    with pytest.raises(DetectorError, match="uint8"):
+        blazepose(np.zeros((200, 200, 3), np.float32))
+
+
+def test_no_person_in_a_blank_image_is_nan_not_a_guess(blazepose):
+    kp = blazepose(np.full((240, 320, 3), 90, np.uint8))
+    assert kp.shape == (6, 3) and np.isnan(kp).all()
+
+
+def _people():
+    from f2f_track.io.labels import read_coco_keypoints
+
+    if not PEOPLE.is_dir():
+        pytest.skip("../shared/data/people-dev is not present")
+    return [p for name, f in LABELS.items() for p in read_coco_keypoints(PEOPLE / f, PEOPLE / name)]
+
+
+def test_blazepose_beats_the_render_model_on_real_photos(blazepose):
+    from f2f_track.detector_eval import detect_people, score
+
+    people = _people()
+    mine = score(detect_people(blazepose, people), blazepose.card.pcutoff)
+    render = KeypointDetector.load(RENDER_MODEL)
+    theirs = score(detect_people(render, people), render.card.pcutoff)
+    assert mine.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
+    assert mine.pck > 0.41 > 0.1 > theirs.pck  # 0.41: BlazePose on plain box crops, as the issue measured it
+    # likelihood means something: the confident keypoints are the right ones more often
+    table = [row for row in mine.likelihood_table if row[2] >= 3]
+    assert table[-1][3] > table[0][3]
+
+
+def test_stereo_tracks_each_views_roi(blazepose):
+    people = _people()
+    p = next(q for q in people if "ochuman" in str(q.image))
+    im = cv2.imread(str(p.image))
+    blazepose.reset()
+    before = dict(blazepose.stats)
+    for _ in range(3):
+        left, right = blazepose.stereo(im, im)
+    assert np.allclose(left, right)
+    assert blazepose.stats["detections"] - before["detections"] == 2  # once per view, then the ROI is followed
+    assert blazepose.stats["tracked"] - before["tracked"] == 4
+    assert isinstance(blazepose._rois[0], Roi)
+    torso = p.torso_px
+    assert np.nanmax(np.linalg.norm(left[2:, :2] - p.truth_px[2:], axis=1)) < 0.3 * torso
