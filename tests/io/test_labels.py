@@ -1,0 +1,91 @@
+"""COCO keypoint labels and the detector scores computed from them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from f2f_track.detector_eval import PersonResult, clear_people, score
+from f2f_track.errors import LogFormatError
+from f2f_track.io.labels import read_coco_keypoints
+
+NAMES = ["nose", "left_eye", "right_eye", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
+
+
+def _coco(tmp_path: Path, annotations, names=NAMES) -> Path:
+    doc = {"images": [{"id": 1, "file_name": "a.jpg"}], "categories": [{"id": 1, "keypoints": names}],
+           "annotations": annotations}  # fmt: skip
+    path = tmp_path / "labels.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def _person(lsx=120.0, rsx=80.0, v=2, box=(50, 50, 100, 200)):
+    kp = [100, 60, v, 110, 58, v, 90, 58, v, lsx, 100, v, rsx, 100, v, 115, 200, v, 85, 200, v]
+    return {"id": 7, "image_id": 1, "category_id": 1, "keypoints": kp, "bbox": list(box)}
+
+
+def test_a_coco_person_maps_onto_our_six(tmp_path):
+    (p,) = read_coco_keypoints(_coco(tmp_path, [_person()]))
+    assert np.allclose(p.truth_px[0], [100, 58])  # eye midpoint, not the nose
+    assert np.allclose(p.truth_px[1], [100, 100])  # shoulder midpoint
+    assert np.allclose(p.truth_px[2:], [[120, 100], [80, 100], [115, 200], [85, 200]])
+    assert p.torso_px == pytest.approx(100.0) and p.box_px == (50, 50, 150, 250) and p.visible.all()
+    assert p.image == tmp_path / "a.jpg"
+
+
+def test_names_of_other_layouts_read_with_the_same_map(tmp_path):
+    aic = ["Right Shoulder", "Left Shoulder", "Right Hip", "Left Hip", "Neck"]
+    kp = [80, 100, 1, 120, 100, 1, 85, 200, 1, 115, 200, 1, 100, 95, 1]
+    (p,) = read_coco_keypoints(_coco(tmp_path, [{"image_id": 1, "category_id": 1, "keypoints": kp}], aic))
+    assert np.isnan(p.truth_px[0]).all()  # no eyes: the nose bridge is not scored
+    assert np.allclose(p.truth_px[2], [120, 100]) and p.visible[2]  # no 2 anywhere: 1 means labelled
+
+
+def test_malformed_labels_name_the_file_and_annotation(tmp_path):
+    bad = _person()
+    bad["keypoints"] = bad["keypoints"][:-1]
+    with pytest.raises(LogFormatError, match=r"labels.json: annotations\[0\]: 20 keypoint values"):
+        read_coco_keypoints(_coco(tmp_path, [bad]))
+    bad = _person()
+    bad["keypoints"][3] = "x"
+    with pytest.raises(LogFormatError, match=r"annotations\[0\] keypoints\[3\]"):
+        read_coco_keypoints(_coco(tmp_path, [bad]))
+    path = _coco(tmp_path, [_person()])
+    doc = json.loads(path.read_text())
+    doc["images"][0]["file_name"] = "../../etc/passwd"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(LogFormatError, match="must be relative"):
+        read_coco_keypoints(path)
+    (tmp_path / "x.json").write_text("{")
+    with pytest.raises(LogFormatError, match="x.json: not a JSON file"):
+        read_coco_keypoints(tmp_path / "x.json")
+
+
+def test_scores_count_correct_keypoints_swaps_and_the_likelihood_table(tmp_path):
+    people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(400, 50, 100, 200))]))
+    exact = np.column_stack([people[0].truth_px, np.full(6, 0.95)])
+    swapped = exact.copy()
+    swapped[[2, 3]] = swapped[[3, 2]]  # shoulders swapped, each 40 px (0.4 torso) off
+    swapped[:, 2] = 0.3
+    results = [PersonResult(people[0], exact, 0.01, True), PersonResult(people[1], swapped, 0.03, True)]
+    s = score(results, pcutoff=0.5)
+    assert s.people == 2 and s.keypoints == 12
+    assert s.pck == pytest.approx(6 / 12)  # the second person's keypoints are all below the cut-off
+    assert s.detected_rate == pytest.approx(0.5)
+    assert s.swap_pairs == 2 and s.swap_rate == 0.0  # pairs count only where both are reported
+    s = score(results, pcutoff=0.1)
+    assert s.swap_pairs == 4 and s.swap_rate == pytest.approx(0.25)
+    assert s.pck == pytest.approx(10 / 12) and s.ms_per_crop == pytest.approx(20.0)
+    rows = {row[0]: row for row in s.likelihood_table}
+    assert rows[0.2][2] == 6 and rows[0.2][3] == pytest.approx(4 / 6)
+    assert rows[0.9][2] == 6 and rows[0.9][3] == 1.0
+
+
+def test_a_person_covered_by_another_is_not_clear(tmp_path):
+    people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(60, 50, 100, 200)),
+                                                  _person(box=(400, 50, 100, 200))]))  # fmt: skip
+    assert clear_people(people) == [False, False, True]
