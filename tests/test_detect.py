@@ -219,7 +219,7 @@ def test_the_shipped_model_finds_rendered_divers(paper_rig):
 
     model = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
     det = KeypointDetector.load(model)
-    assert "unknown" in det.card.description and "render" in det.card.description  # it says what it is
+    assert "FAILS ON REAL PHOTOS" in det.card.description and "render" in det.card.description  # it says what it is
     rng = np.random.default_rng(2024)
     errors = []
     for _ in range(10):
