@@ -272,18 +272,19 @@ def bench_detector(rig: StereoRig, model_path=None, frames: int = 90, seed: int 
 def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("clear",), preprocess="none",
                           progress=None) -> list[dict]:  # fmt: skip
     """Each model (None: the default) on every labelled person of ``labels`` (COCO keypoint
-    JSON files; ``images`` the folder of each, default beside it), through each underwater look
+    JSON or DeepLabCut labelled-data CSV files, :func:`~f2f_track.io.labels.read_labels`;
+    ``images`` the folder of each, by default beside it or DeepLabCut's project folder), through each underwater look
     of :data:`~f2f_track.sim.render.WATER_LOOKS` and the ``preprocess`` of
     :data:`~f2f_track.detector_eval.PREPROCESS`. One row per (model, look): the
     :class:`~f2f_track.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
     ``pcutoff`` used (the card's) and ``preprocess``."""
     from f2f_track.detect import KeypointDetector
     from f2f_track.detector_eval import PREPROCESS, detect_people, score
-    from f2f_track.io.labels import read_coco_keypoints
+    from f2f_track.io.labels import read_labels
     from f2f_track.sim.render import underwater_look
 
     images = [None] * len(labels) if images is None else list(images)
-    people = [p for f, d in zip(labels, images, strict=True) for p in read_coco_keypoints(f, d, bodyparts)]
+    people = [p for f, d in zip(labels, images, strict=True) for p in read_labels(f, d, bodyparts)]
     pre = PREPROCESS[preprocess]
     rows = []
     for model in models:

@@ -816,7 +816,8 @@ def _parser_bench_detector(sub) -> None:
     bd.add_argument("--frames", type=_count, default=90, help="rendered stereo frames to time end to end")
     bd.add_argument("--seed", type=_seed, default=0, help="random seed")
     bd.add_argument("--labels", type=Path, nargs="+", default=None,
-                    help="COCO keypoint JSON files of labelled people: score the models on them")  # fmt: skip
+                    help="labelled people to score the models on: COCO keypoint JSON, or DeepLabCut "
+                         "CollectedData_*.csv (single- or multi-animal)")  # fmt: skip
     bd.add_argument("--images", type=Path, nargs="+", default=None,
                     help="with --labels: the image folder of each file (default: beside it)")  # fmt: skip
     bd.add_argument("--bodyparts", default=None,

@@ -153,3 +153,40 @@ def test_stereo_tracks_each_views_roi(blazepose):
     assert isinstance(blazepose._rois[0], Roi)
     torso = p.torso_px
     assert np.nanmax(np.linalg.norm(left[2:, :2] - p.truth_px[2:], axis=1)) < 0.3 * torso
+
+
+def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys):
+    import json
+
+    from f2f_track.cli import main
+
+    people = [p for p in _people() if "ochuman" in str(p.image)]
+    img = max(sorted({p.image for p in people}), key=lambda im: sum(p.image == im for p in people))
+    proj = tmp_path / "proj" / "labeled-data" / "dive"
+    proj.mkdir(parents=True)
+    shutil.copy(img, proj / img.name)
+    parts = ["nose_bridge", "neck", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
+    same = [p for p in people if p.image == img]
+    who = [f"diver{n}" for n in range(len(same))]
+    rows = [["scorer", "", "", *["me"] * (12 * len(same))],
+            ["individuals", "", "", *[w for w in who for _ in range(12)]],
+            ["bodyparts", "", "", *[b for _ in who for b in parts for _ in range(2)]],
+            ["coords", "", "", *["x", "y"] * (6 * len(same))],
+            ["labeled-data", "dive", img.name, *["" if np.isnan(v) else f"{v:.2f}" for p in same
+                                                 for v in p.truth_px.ravel()]]]  # fmt: skip
+    csv = proj / "CollectedData_me.csv"
+    csv.write_text("\n".join(",".join(r) for r in rows) + "\n")
+    out = tmp_path / "score.json"
+    identity = ",".join(f"{b}={b}" for b in parts)
+    assert main(["bench", "detector", "--labels", str(csv), "--bodyparts", identity, "--json", str(out)]) in (0, None)
+    (row,) = json.loads(out.read_text())
+    assert "blazepose_full" in capsys.readouterr().out
+    from f2f_track.detector_eval import detect_people, score
+    from f2f_track.io.labels import read_labels
+
+    mine = read_labels(csv, mapping={b: (b,) for b in parts})
+    assert len(mine) == len(same) >= 2
+    for a, b in zip(mine, same, strict=True):  # the same people as the COCO file says
+        assert np.allclose(a.truth_px, b.truth_px, equal_nan=True, atol=0.01)
+    direct = score(detect_people(KeypointDetector.load(), mine), 0.5)
+    assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0

@@ -24,7 +24,8 @@ import numpy as np
 from f2f_track.errors import LogFormatError
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 
-__all__ = ["LabelledPerson", "DEFAULT_MAP", "read_coco_keypoints", "normalise_name", "map_labels"]
+__all__ = ["LabelledPerson", "DEFAULT_MAP", "read_coco_keypoints", "read_dlc_labels", "read_labels", "normalise_name",
+           "map_labels"]
 
 #: Our six keypoints from the usual names: a keypoint is the mean of its parts.
 DEFAULT_MAP: dict[str, tuple[str, ...]] = {
@@ -158,3 +159,110 @@ def read_coco_keypoints(path, images_dir=None, mapping: dict[str, tuple[str, ...
         out.append(LabelledPerson(images_dir / rel, truth, vis, tuple(float(v) for v in box_px),
                                   f"{path.name}#{a.get('id', n)}"))  # fmt: skip
     return out
+
+
+_DLC_HEADER = ("scorer", "individuals", "bodyparts", "coords")
+#: Without a labelled box, a person's box is a square this many torso lengths a side about the
+#: torso's centre (a standing adult is about 3.5 torso lengths tall), else the labels' extent.
+BODY_BOX_TORSOS = 4.0
+
+
+def _body_box(truth: np.ndarray, xyv: np.ndarray) -> tuple[float, float, float, float]:
+    torso = np.linalg.norm(0.5 * (truth[2] + truth[3]) - 0.5 * (truth[4] + truth[5]))
+    if np.isfinite(torso) and torso > 0:
+        cx, cy = 0.25 * (truth[2] + truth[3] + truth[4] + truth[5])
+        h = 0.5 * BODY_BOX_TORSOS * torso
+        return (float(cx - h), float(cy - h), float(cx + h), float(cy + h))
+    lab = xyv[xyv[:, 2] > 0, :2]
+    return tuple(float(v) for v in (*lab.min(axis=0), *lab.max(axis=0)))
+
+
+def read_dlc_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] | None = None
+                    ) -> list[LabelledPerson]:  # fmt: skip
+    """Every labelled person of a DeepLabCut ``CollectedData_<scorer>.csv``: single- or
+    multi-animal (an ``individuals`` header row: one person per individual and image), indexed
+    by image path in one column (``labeled-data/video/img0000.png``) or three (DeepLabCut >= 2.2
+    writes the path's parts). ``images_dir``: what the paths are relative to (default: the
+    project folder above ``labeled-data``, else the CSV's folder). A person's box is a square of
+    :data:`BODY_BOX_TORSOS` torso lengths about the torso (the labels' extent without one).
+    ``mapping`` as for :func:`read_coco_keypoints`; the default :data:`DEFAULT_MAP` takes
+    bodyparts named like COCO's (``--bodyparts`` maps others).
+
+    Raises
+    ------
+    LogFormatError
+        A header without ``scorer``/``bodyparts``/``coords``, columns that are not ``x, y``
+        pairs, a row of another length, a non-number; the message names the file and line.
+    """
+    import csv
+
+    path = Path(path)
+    if images_dir is None:
+        parts = path.resolve().parts
+        images_dir = Path(*parts[: parts.index("labeled-data")]) if "labeled-data" in parts else path.parent
+    images_dir = Path(images_dir)
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise LogFormatError(f"{path}: cannot read ({exc})") from None
+    header = {}
+    while len(header) < len(rows) and rows[len(header)] and rows[len(header)][0] in _DLC_HEADER:
+        header[rows[len(header)][0]] = rows[len(header)]
+    for need in ("scorer", "bodyparts", "coords"):
+        if need not in header:
+            raise LogFormatError(f"{path}: no {need!r} header row: not DeepLabCut labelled data")
+    coords = header["coords"]
+    n_index = next((i for i, c in enumerate(coords) if c in ("x", "y")), None)
+    if n_index is None:
+        raise LogFormatError(f"{path}: line {len(header)}: the coords row has no x, y columns")
+    if any(c not in ("x", "y", "likelihood") for c in coords[n_index:]):
+        raise LogFormatError(f"{path}: line {len(header)}: coords other than x, y, likelihood")
+    inds = header.get("individuals", [""] * len(coords))
+    columns: dict[str, dict[str, dict[str, int]]] = {}  # individual -> bodypart -> coord -> column
+    for c in range(n_index, len(coords)):
+        columns.setdefault(inds[c], {}).setdefault(header["bodyparts"][c], {})[coords[c]] = c
+    for who, parts in columns.items():
+        for part, cols in parts.items():
+            if set(cols) - {"likelihood"} != {"x", "y"}:
+                raise LogFormatError(f"{path}: bodypart {part!r}{f' of {who!r}' if who else ''} lacks an x or y column")
+    out = []
+    for n, row in enumerate(rows[len(header) :], start=len(header) + 1):
+        if not row:
+            continue
+        if len(row) != len(coords):
+            raise LogFormatError(f"{path}: line {n}: {len(row)} cells, expected {len(coords)} (truncated?)")
+        rel = Path(*[c for c in row[:n_index] if c])
+        if rel.is_absolute() or ".." in rel.parts or not rel.parts:
+            raise LogFormatError(f"{path}: line {n}: image path {str(rel)!r} must be relative, inside the project")
+        for who, parts in columns.items():
+            names = list(parts)
+            xyv = np.zeros((len(names), 3))
+            for p, part in enumerate(names):
+                for k, coord in enumerate(("x", "y")):
+                    cell = row[parts[part][coord]].strip()
+                    try:
+                        xyv[p, k] = float(cell) if cell else math.nan
+                    except ValueError:
+                        raise LogFormatError(f"{path}: line {n}, column {parts[part][coord] + 1} ({part}): {cell!r} is "
+                                             "not a number") from None  # fmt: skip
+                xyv[p, 2] = 2.0 if np.isfinite(xyv[p, :2]).all() else 0.0
+            truth, vis = map_labels(names, xyv, mapping, f"{path}: line {n}")
+            if np.isnan(truth).all():
+                continue
+            out.append(LabelledPerson(images_dir / rel, truth, vis, _body_box(truth, xyv),
+                                      f"{path.name}:{n}{f' {who}' if who else ''}"))  # fmt: skip
+    return out
+
+
+def read_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] | None = None) -> list[LabelledPerson]:
+    """COCO keypoint JSON (``.json``) or DeepLabCut labelled data (``.csv``) by the extension."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".json":
+        return read_coco_keypoints(path, images_dir, mapping)
+    if suffix == ".csv":
+        return read_dlc_labels(path, images_dir, mapping)
+    if suffix in (".h5", ".hdf5"):
+        raise LogFormatError(f"{path}: DeepLabCut's labelled .h5 keeps image paths in a pickled index; give the "
+                             "CollectedData CSV DeepLabCut writes beside it")  # fmt: skip
+    raise LogFormatError(f"{path}: expected COCO keypoint JSON (.json) or DeepLabCut labelled data (.csv)")

@@ -89,3 +89,52 @@ def test_a_person_covered_by_another_is_not_clear(tmp_path):
     people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(60, 50, 100, 200)),
                                                   _person(box=(400, 50, 100, 200))]))  # fmt: skip
     assert clear_people(people) == [False, False, True]
+
+
+def _dlc_csv(path: Path, multi: bool, three_index: bool) -> Path:
+    parts = ["left_eye", "right_eye", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
+    who = ["diver1", "diver2"] if multi else [""]
+    lead = ["", ""] if three_index else []
+    cols = [(w, p, c) for w in who for p in parts for c in ("x", "y")]
+    lines = [["scorer", *lead, *["me"] * len(cols)]]
+    if multi:
+        lines.append(["individuals", *lead, *[w for w, _, _ in cols]])
+    lines += [["bodyparts", *lead, *[p for _, p, _ in cols]], ["coords", *lead, *[c for _, _, c in cols]]]
+    first = [110, 58, 90, 58, 120, 100, 80, 100, 115, 200, 85, 200]
+    second = [""] * 4 + [320, 100, 280, 100, 315, 200, 285, 200]  # no eyes labelled
+    for img in ("img0000.png", "img0001.png"):
+        index = ["labeled-data", "dive1", img] if three_index else [f"labeled-data/dive1/{img}"]
+        lines.append([*index, *first, *(second if multi else [])])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(",".join(str(c) for c in row) for row in lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("multi, three_index", [(False, False), (True, True), (True, False)])
+def test_deeplabcut_labelled_data_is_read_by_image_path(tmp_path, multi, three_index):
+    from f2f_track.io.labels import read_labels
+
+    csv = _dlc_csv(tmp_path / "proj" / "labeled-data" / "dive1" / "CollectedData_me.csv", multi, three_index)
+    people = read_labels(csv)
+    assert len(people) == (4 if multi else 2)
+    assert people[0].image == (tmp_path / "proj" / "labeled-data" / "dive1" / "img0000.png").resolve()
+    assert np.allclose(people[0].truth_px[0], [100, 58]) and np.allclose(people[0].truth_px[1], [100, 100])
+    assert people[0].box_px == (-100.0, -50.0, 300.0, 350.0)  # 4 torso lengths about the torso's centre
+    if multi:
+        assert np.isnan(people[1].truth_px[0]).all() and np.allclose(people[1].truth_px[2], [320, 100])
+        assert people[1].source.endswith("diver2")
+
+
+def test_malformed_deeplabcut_labels_name_the_line(tmp_path):
+    from f2f_track.io.labels import read_labels
+
+    csv = _dlc_csv(tmp_path / "CollectedData_me.csv", False, True)
+    text = csv.read_text().splitlines()
+    csv.write_text("\n".join([*text[:3], text[3].replace(",110,", ",abc,")]) + "\n")
+    with pytest.raises(LogFormatError, match=r"CollectedData_me.csv: line 4, column 4 \(left_eye\): 'abc'"):
+        read_labels(csv)
+    csv.write_text("\n".join([*text[:3], text[3][:-4]]) + "\n")
+    with pytest.raises(LogFormatError, match="line 4: 14 cells, expected 15"):
+        read_labels(csv)
+    with pytest.raises(LogFormatError, match="pickled index"):
+        read_labels(tmp_path / "CollectedData_me.h5")
