@@ -859,6 +859,9 @@ def _parser_bench_accuracy(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="f2f-track", description="Face-to-face diver tracking for underwater robots.")
     ap.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
+    from f2f_track import __version__
+
+    ap.add_argument("--version", action="version", version=f"f2f-track {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     _parser_demo(sub)
     _parser_replay(sub)

@@ -203,3 +203,11 @@ def test_every_bad_argument_is_one_line_and_an_exit_code(tmp_path, capsys, argv,
     err = capsys.readouterr().err
     assert got == code, err
     assert err.startswith("f2f-track: error: ") and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_version_is_the_packages(capsys):
+    from f2f_track import __version__
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"f2f-track {__version__}"
