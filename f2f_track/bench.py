@@ -279,7 +279,8 @@ def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("c
     :class:`~f2f_track.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
     ``pcutoff`` used (the card's) and ``preprocess``."""
     from f2f_track.detect import KeypointDetector
-    from f2f_track.detector_eval import PREPROCESS, detect_people, score
+    from f2f_track.detector_eval import detect_people, score
+    from f2f_track.imaging import PREPROCESS
     from f2f_track.io.labels import read_labels
     from f2f_track.sim.render import underwater_look
 

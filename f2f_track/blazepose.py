@@ -19,7 +19,9 @@ the eyes, the neck that of the shoulders, the person's own left and right should
 The likelihood of each is the person's presence score times the landmark's visibility (the
 lower of the two for a midpoint). In a stream (:meth:`BlazePoseDetector.stereo`), each view's
 region of interest comes from the previous frame's landmarks; the detector runs again when the
-presence score falls below ``min_presence`` (the person is lost) or on the first frame.
+presence score falls below ``min_presence`` (the person is lost) or on the first frame, and the
+landmarks are tried on its candidates in order of score until one holds a person (a detection
+of part of a body, a head, gives a region of interest far too small).
 
 onnxruntime is imported when the model is loaded, not with the package.
 """
@@ -36,6 +38,7 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import DetectorError
+from f2f_track.imaging import auto_white_balance
 from f2f_track.keypoints import N_KEYPOINTS
 
 __all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
@@ -53,6 +56,8 @@ _EYES, _SHOULDERS = (2, 5), (11, 12)
 _OURS = ((2, 5), (11, 12), (11, 11), (12, 12), (23, 23), (24, 24))  # each of our six: the mean of two landmarks
 _ROI_CENTER, _ROI_SCALE = 33, 34  # the landmark model's alignment points for the next frame
 DETECTOR_SIZE, LANDMARK_SIZE = 224, 256
+#: Regions of interest tried per image when the landmark model finds no person in the first.
+MAX_CANDIDATES = 3
 N_ANCHORS = 2254
 
 
@@ -150,7 +155,9 @@ class BlazePoseCard:
     the two ONNX files (beside the card) and their sha256; ``pcutoff`` (the likelihood below
     which a keypoint is not used, chosen from the likelihood-versus-error table on real photos);
     ``min_detection_score`` of the person detector; ``min_presence``: below it the landmark
-    model has lost the person and the detector runs again."""
+    model has lost the person and the detector runs again; ``white_balance_above_cast``: a
+    gray-world white balance of images whose colour cast exceeds it
+    (:func:`f2f_track.imaging.auto_white_balance`; 0: never)."""
 
     detector: str
     detector_sha256: str
@@ -159,6 +166,7 @@ class BlazePoseCard:
     pcutoff: float = 0.5
     min_detection_score: float = 0.5
     min_presence: float = 0.5
+    white_balance_above_cast: float = 0.0
     name: str = "blazepose_full"
     description: str = ""
     licence: str = ""
@@ -186,6 +194,10 @@ class BlazePoseCard:
             v = d.get(name, getattr(cls, name))
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0:
                 raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected a number in [0, 1]")
+        v = d.get("white_balance_above_cast", 0.0)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not (v == 0 or 1.0 < v < 100.0):
+            raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {v!r}, expected 0 or a ratio "
+                                "above 1")  # fmt: skip
         return cls(**d)
 
 
@@ -311,24 +323,33 @@ class BlazePoseDetector:
                                 "interest (at least 16 px a side)")  # fmt: skip
         return a
 
-    def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
-        if roi is not None:
+    def prepare(self, image: np.ndarray, index: int = 0) -> np.ndarray:
+        """The image checked, white-balanced where the card says (its colour cast)."""
+        return auto_white_balance(self._check_image(image, index), self.card.white_balance_above_cast)
+
+    def first_present(self, image: np.ndarray, rois) -> tuple[np.ndarray, Roi | None]:
+        """Landmarks on each region of interest in turn (at most :data:`MAX_CANDIDATES`) until
+        the person is present (``min_presence``); our six keypoints and the next frame's region
+        of interest, or NaN and None when none of them holds a person."""
+        for roi in list(rois)[:MAX_CANDIDATES]:
             lm, presence, nxt = self.landmarks(image, roi)
             if presence >= self.card.min_presence:
-                self.stats["tracked"] += 1
                 return self.keypoints(lm, presence), nxt
+        return np.full((N_KEYPOINTS, 3), np.nan), None
+
+    def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
+        if roi is not None:
+            kp, nxt = self.first_present(image, [roi])
+            if nxt is not None:
+                self.stats["tracked"] += 1
+                return kp, nxt
             self.stats["lost"] += 1
-        people = self.find_people(image)
-        if not people:
-            return np.full((N_KEYPOINTS, 3), np.nan), None
-        lm, presence, nxt = self.landmarks(image, people[0][1])
-        kp = self.keypoints(lm, presence)
-        return kp, (nxt if presence >= self.card.min_presence else None)
+        return self.first_present(image, [r for _, r in self.find_people(image)])
 
     def detect(self, images: Sequence[np.ndarray], rois: Sequence[Roi | None] | None = None) -> list[np.ndarray]:
         """Keypoints (6, 3) of each image on its own (or in ``rois``); NaN rows where no person
         is found."""
-        images = [self._check_image(im, n) for n, im in enumerate(images)]
+        images = [self.prepare(im, n) for n, im in enumerate(images)]
         rois = [None] * len(images) if rois is None else list(rois)
         return [self._one(im, r)[0] for im, r in zip(images, rois, strict=True)]
 
@@ -345,6 +366,6 @@ class BlazePoseDetector:
             raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
         out = []
         for view, im in enumerate((left, right)):
-            kp, self._rois[view] = self._one(self._check_image(im, view), self._rois.get(view))
+            kp, self._rois[view] = self._one(self.prepare(im, view), self._rois.get(view))
             out.append(kp)
         return out[0], out[1]

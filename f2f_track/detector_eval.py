@@ -2,12 +2,14 @@
 
 Each labelled person is cropped from its image (its box, ``margin`` times larger about its
 centre, inside the image) and given to the detector, as a tracker's region of interest would be.
-A two-stage model (:class:`~f2f_track.blazepose.BlazePoseDetector`) takes, of the people its
-person detector finds in the crop, the one nearest the crop's centre, else the crop itself as
-its region of interest. A keypoint is correct when it is reported (likelihood at or above
-``pcutoff``) within ``0.2`` torso lengths (shoulder midpoint to hip midpoint, of the labels) of
-its label (PCK@0.2). A pair (shoulders, hips) is swapped when both are reported and the crossed
-assignment lies closer to the labels than the given one.
+A two-stage model (:class:`~f2f_track.blazepose.BlazePoseDetector`) tries, of the people its
+person detector finds in the crop, the nearest the crop's centre first, then the next, then
+the crop itself as its region of interest, until the landmark model finds a person.
+
+A keypoint is correct when it is reported (likelihood at or above ``pcutoff``) within ``0.2``
+torso lengths (shoulder midpoint to hip midpoint, of the labels) of its label (PCK@0.2). A
+pair (shoulders, hips) is swapped when both are reported and the crossed assignment lies closer
+to the labels than the given one.
 
 ``clear`` people: their torso keypoints all labelled visible, and no other labelled person's box
 covering more than 10 % of theirs.
@@ -22,6 +24,7 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import ImageError
+from f2f_track.imaging import PREPROCESS  # noqa: F401  (re-exported for the bench)
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 
 __all__ = ["PersonResult", "DetectorScore", "detect_people", "score", "LIKELIHOOD_BINS", "clear_people"]
@@ -69,21 +72,15 @@ def _crop_box(box, shape, margin: float) -> tuple[int, int, int, int]:
 
 
 def _detect_crop(detector, crop: np.ndarray) -> np.ndarray:
-    from f2f_track.blazepose import BlazePoseDetector
+    from f2f_track.blazepose import MAX_CANDIDATES, BlazePoseDetector
 
     if not isinstance(detector, BlazePoseDetector):
         return detector(crop)
-    detector._check_image(crop, 0)
+    crop = detector.prepare(crop)
     h, w = crop.shape[:2]
-    people = detector.find_people(crop)
-    if people:
-        roi = min(people, key=lambda p: np.hypot(p[1].cx - (w - 1) / 2, p[1].cy - (h - 1) / 2))[1]
-    else:
-        roi = detector.roi_from_box(0, 0, w, h, 1.25)
-    lm, presence, _ = detector.landmarks(crop, roi)
-    if presence < detector.card.min_presence:
-        return np.full((N_KEYPOINTS, 3), np.nan)
-    return detector.keypoints(lm, presence)
+    people = sorted(detector.find_people(crop), key=lambda p: np.hypot(p[1].cx - (w - 1) / 2, p[1].cy - (h - 1) / 2))
+    rois = [r for _, r in people][: MAX_CANDIDATES - 1] + [detector.roi_from_box(0, 0, w, h, 1.25)]
+    return detector.first_present(crop, rois)[0]
 
 
 def detect_people(detector, people, margin: float = 1.25, transform=None, progress=None) -> list[PersonResult]:
@@ -184,19 +181,3 @@ def score(results: list[PersonResult], pcutoff: float) -> DetectorScore:
         clear_pck=_pck(err[cl], ok[cl]) if cl.any() else float("nan"),
     )  # fmt: skip
 
-
-def gray_world(image: np.ndarray) -> np.ndarray:
-    """White balance: each channel scaled so that the image's mean is grey."""
-    means = image.reshape(-1, 3).mean(axis=0) + 1e-6
-    return np.clip(image * (means.mean() / means), 0, 255).astype(np.uint8)
-
-
-def clahe(image: np.ndarray) -> np.ndarray:
-    """Contrast-limited adaptive histogram equalisation of the lightness (Lab), 8x8 tiles."""
-    lab = cv2.cvtColor(image, cv2.COLOR_BGR2LAB)
-    lab[..., 0] = cv2.createCLAHE(clipLimit=2.0, tileGridSize=(8, 8)).apply(lab[..., 0])
-    return cv2.cvtColor(lab, cv2.COLOR_LAB2BGR)
-
-
-PREPROCESS = {"none": None, "gray_world": gray_world, "clahe": clahe,
-              "gray_world+clahe": lambda im: clahe(gray_world(im))}  # fmt: skip

@@ -7,6 +7,7 @@ landmarks_sha256: 78dba28c5dc92bac12823dde23ab18ed7babee1db2e413c9a47cc838d37b1b
 pcutoff: 0.5
 min_detection_score: 0.5
 min_presence: 0.5
+white_balance_above_cast: 1.4
 licence: Apache-2.0 (models/LICENSE.mediapipe, the licence file of the mediapipe wheel)
 source: 'MediaPipe Pose (BlazePose, Google): pose_detection.tflite and pose_landmark_full.tflite of the
   mediapipe==0.10.21 wheel, converted by scripts/convert_blazepose.py'

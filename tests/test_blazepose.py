@@ -190,3 +190,38 @@ def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys):
         assert np.allclose(a.truth_px, b.truth_px, equal_nan=True, atol=0.01)
     direct = score(detect_people(KeypointDetector.load(), mine), 0.5)
     assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0
+
+
+class _FakeSession:
+    """An onnxruntime-like session: fixed input shape, outputs from a callable."""
+
+    def __init__(self, shape, outputs, run):
+        from types import SimpleNamespace
+
+        self._in = [SimpleNamespace(name="input_1", shape=list(shape))]
+        self._out = [SimpleNamespace(name=n, shape=list(s)) for n, s in outputs]
+        self._run = run
+
+    def get_inputs(self):
+        return self._in
+
+    def get_outputs(self):
+        return self._out
+
+    def run(self, names, feed):
+        return self._run(feed)
+
+
+def test_the_landmarks_move_on_to_the_next_roi_when_no_person_is_there(blazepose):
+    presence = iter([0.1, 0.9, 0.95])
+    lmk = _FakeSession((1, 256, 256, 3), [("Identity", (1, 195)), ("Identity_1", (1, 1))],
+                       lambda feed: [np.zeros((1, 195), np.float32), np.array([[next(presence)]], np.float32)])
+    det = BlazePoseDetector(blazepose._det, lmk, blazepose.card)
+    image = np.zeros((300, 300, 3), np.uint8)
+    rois = [Roi(150, 150, 40, 0.0), Roi(150, 150, 200, 0.0), Roi(10, 10, 50, 0.0)]
+    kp, nxt = det.first_present(image, rois)
+    assert np.isfinite(kp).all() and kp[0, 2] == pytest.approx(0.9 * 0.5)  # the second: presence x sigmoid(0)
+    assert next(presence) == 0.95  # the third was never tried
+    presence = iter([0.1] * 5)
+    kp, nxt = det.first_present(image, rois)
+    assert np.isnan(kp).all() and nxt is None

@@ -1,0 +1,41 @@
+"""Image corrections: the colour cast and when white balance applies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from f2f_track.imaging import auto_white_balance, cast, gray_world
+
+
+def _scene(rng) -> np.ndarray:
+    return rng.integers(40, 200, size=(120, 160, 3)).astype(np.uint8)
+
+
+def test_water_has_a_cast_and_gray_world_removes_it(rng):
+    from f2f_track.sim.render import underwater_look
+
+    photo = _scene(rng)
+    assert cast(photo) < 1.1
+    wet = underwater_look(photo, "water_3m", seed=0)
+    assert cast(wet) > 1.4  # red absorbed: blue-green
+    assert cast(gray_world(wet)) < 1.05
+
+
+def test_auto_white_balance_leaves_a_photo_without_a_cast_alone(rng):
+    photo = _scene(rng)
+    assert auto_white_balance(photo, 1.4) is photo
+    tinted = (photo * np.array([1.0, 0.9, 0.5])).astype(np.uint8)  # BGR: little red
+    assert cast(tinted) > 1.4
+    assert cast(auto_white_balance(tinted, 1.4)) < 1.05
+    assert auto_white_balance(tinted, 0.0) is tinted  # 0: never
+
+
+def test_the_card_checks_its_white_balance_threshold(tmp_path):
+    from f2f_track.detect import DEFAULT_MODEL, KeypointDetector
+    from f2f_track.errors import DetectorError
+
+    card = tmp_path / "m.card.yaml"
+    card.write_text(DEFAULT_MODEL.read_text().replace("white_balance_above_cast: 1.4", "white_balance_above_cast: 0.5"))
+    with pytest.raises(DetectorError, match="white_balance_above_cast"):
+        KeypointDetector.load(card)
