@@ -13,6 +13,6 @@ source: 'MediaPipe Pose (BlazePose, Google): pose_detection.tflite and pose_land
   mediapipe==0.10.21 wheel, converted by scripts/convert_blazepose.py'
 description: 'The default model for real images: BlazePose''s person detector and "full" landmark
   model. On 28 real labelled people in crowded and occluded photos (f2f-track bench detector
-  --labels): PCK@0.2 torso 0.66, left/right swaps 20 % of pairs (mostly people seen from behind),
-  40-48 ms per crop, 20 stereo frames/s end to end with the tracker on 2 cores. Likelihood
+  --labels): PCK@0.2 torso 0.70, left/right swaps 19 % of pairs (mostly people seen from behind),
+  40-55 ms per crop, 18-20 stereo frames/s end to end with the tracker on 2 cores. Likelihood
   cut-off 0.5 (below it every keypoint was wrong). models/README.md has the measurements.'
