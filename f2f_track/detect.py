@@ -29,11 +29,12 @@ import numpy as np
 from f2f_track.errors import DetectorError
 from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
+from f2f_track.shipped import shipped
 
 __all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path", "DEFAULT_MODEL", "RENDER_MODEL"]
 
 LAYOUTS = ("tensorflow", "pytorch")
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = shipped("models")
 #: The default model for real images: BlazePose's detector and "full" landmarks (models/README.md).
 DEFAULT_MODEL = MODELS_DIR / "blazepose_full.card.yaml"
 #: The render-trained model of the synthetic demo (fails on real photos: models/README.md).
