@@ -49,7 +49,23 @@ def _load_rig(paths):
     return StereoRig.load(*(paths or [DEFAULT_RIG]))
 
 
+def _print_unlabelled(report) -> None:
+    print(f"replay: {report.source}: {report.frames} frames, {report.duration_s:.1f} s; standoff "
+          f"{report.standoff_m} m; no ground truth and no reference: what the runs show, frames after "
+          f"{report.settle_s:g} s")  # fmt: skip
+    print("jitter: summed setpoint change between consecutive frames, px; twist: plain IBVS law, gain 0.5")
+    print(f"{'method':15} {'avail':>7} {'jitter med':>10} {'p95':>7} {'|v| m/s med':>11} {'p95':>6} "
+          f"{'|w| rad/s med':>13} {'p95':>6} {'ms med':>7} {'ms p99':>7}  seconds per status")  # fmt: skip
+    for name, u in report.unlabelled.items():
+        per = ", ".join(f"{k} {v:.1f}" for k, v in sorted(u.seconds_per_status.items()))
+        print(f"{name:15} {u.availability:7.1%} {u.jitter_px_median:10.1f} {u.jitter_px_p95:7.1f} "
+              f"{u.speed_m_per_s_median:11.3f} {u.speed_m_per_s_p95:6.3f} {u.rate_rad_per_s_median:13.3f} "
+              f"{u.rate_rad_per_s_p95:6.3f} {u.latency_ms_median:7.2f} {u.latency_ms_p99:7.2f}  {per}")  # fmt: skip
+
+
 def _print_replay(report) -> None:
+    if not report.scored:
+        return _print_unlabelled(report)
     print(f"replay: {report.source}: {report.frames} frames, {report.duration_s:.1f} s; "
           f"standoff {report.standoff_m} m; scored against the {report.against}, "
           f"frames after {report.settle_s:g} s")  # fmt: skip

@@ -58,7 +58,8 @@ def _setpoints(report, log, rig, path: Path, n_panels: int = 4) -> Path:
     fig, axes = plt.subplots(1, n_panels, figsize=(4.2 * n_panels, 3.6), squeeze=False)
     for ax, j in zip(axes[0], frames, strict=True):
         ref = truth[j] if truth is not None else report.reference_px
-        _draw_body(ax, ref, "-", "black", report.against)
+        if ref is not None:
+            _draw_body(ax, ref, "-", "black", report.against)
         for name, m in report.metrics.items():
             est = m.estimates[j] if m.estimates else None
             if est is not None:
@@ -112,11 +113,14 @@ def _status(report, path: Path) -> Path:
     return _save(plt, fig, path)
 
 
-def replay_figures(report, log, rig, out_dir) -> list[Path]:
-    """Write the three figures into ``out_dir``; returns their paths."""
+def replay_figures(report, log, rig, out_dir, error: bool = True) -> list[Path]:
+    """Write the figures into ``out_dir`` (``error.png`` only with ``error``: something to score
+    against); returns their paths."""
     out = Path(out_dir)
-    return [_setpoints(report, log, rig, out / "setpoints.png"), _error(report, out / "error.png"),
-            _status(report, out / "status.png")]  # fmt: skip
+    paths = [_setpoints(report, log, rig, out / "setpoints.png")]
+    if error:
+        paths.append(_error(report, out / "error.png"))
+    return paths + [_status(report, out / "status.png")]
 
 
 _SERVO_COLOURS = {"perfect": "black", "tracker": "tab:blue", "kalman": "tab:orange", "per-frame": "tab:red"}

@@ -1,8 +1,10 @@
 """Replay a logged dive through the methods side by side and score them.
 
 Against the log's ground truth when it has one (simulated logs), otherwise against a reference
-setpoint (6, 2) given by the caller: the paper labelled its baselines by hand. Every frame a
-method refuses is counted in its ``rejected``; none is dropped silently.
+setpoint (6, 2) given by the caller: the paper labelled its baselines by hand. A log with
+neither (a real dive) is reported with what can be known without truth
+(:class:`UnlabelledStats`: availability, time per status, setpoint jitter, the IBVS twist,
+latency). Every frame a method refuses is counted in its ``rejected``; none is dropped silently.
 """
 
 from __future__ import annotations
@@ -21,7 +23,62 @@ from f2f_track.io.tum import write_tum
 from f2f_track.keypoints import KEYPOINTS
 from f2f_track.rig import StereoRig
 
-__all__ = ["ReplayReport", "replay", "read_reference", "write_outputs"]
+__all__ = ["ReplayReport", "UnlabelledStats", "unlabelled_stats", "replay", "read_reference", "write_outputs"]
+
+NO_TRUTH = "nothing (no ground truth)"
+
+
+@dataclass(frozen=True)
+class UnlabelledStats:
+    """What a run shows without ground truth, over frames after the settling time.
+
+    ``availability``: tracking or coasting; ``seconds_per_status``; ``jitter_px_median`` /
+    ``_p95``: the summed change of the setpoint between consecutive estimates (six keypoints,
+    raw left pixels: a steady setpoint for a hovering diver is near 0); ``speed_m_per_s_*`` and
+    ``rate_rad_per_s_*``: the norm of the IBVS twist's linear and angular parts (the plain law of
+    :func:`f2f_track.ibvs.ibvs_command`, gain 0.5, for every method alike), median and p95;
+    ``latency_ms_median`` / ``_p99``; ``twist_undefined_frames``: estimates with a keypoint at or
+    behind the camera, where IBVS is undefined (counted, left out of the twist)."""
+
+    availability: float
+    seconds_per_status: dict
+    jitter_px_median: float
+    jitter_px_p95: float
+    speed_m_per_s_median: float
+    speed_m_per_s_p95: float
+    rate_rad_per_s_median: float
+    rate_rad_per_s_p95: float
+    latency_ms_median: float
+    latency_ms_p99: float
+    twist_undefined_frames: int = 0  # estimates with a feature at or behind the camera: no IBVS step
+
+
+def unlabelled_stats(m: FrameMetrics, rig: StereoRig, settle_s: float = 1.0) -> UnlabelledStats:
+    """:class:`UnlabelledStats` of one method's run (needs its estimates)."""
+    from f2f_track.ibvs import ibvs_command
+
+    t0 = m.t_s[0] if m.t_s.size else 0.0
+    after = (m.t_s - t0) >= settle_s
+    dt = np.diff(np.r_[m.t_s, m.t_s[-1] + (np.median(np.diff(m.t_s)) if m.t_s.size > 1 else 0.0)])
+    seconds = {st: float(dt[after & (m.status == st)].sum()) for st in np.unique(m.status[after])}
+    ests = [(j, e) for j, e in enumerate(m.estimates or ()) if e is not None and after[j] and e.status != "lost"]
+    jitter = [float(np.linalg.norm(b.setpoint_px - a.setpoint_px, axis=1).sum())
+              for (i, a), (j, b) in zip(ests, ests[1:], strict=False) if j == i + 1]  # fmt: skip
+    twists, undefined = [], 0
+    for _, e in ests:
+        try:
+            twists.append(ibvs_command(e, rig.left).twist)
+        except ValueError:  # a feature behind the camera (a per-frame estimate gone wrong): no IBVS step
+            undefined += 1
+    twists = np.array(twists).reshape(-1, 6)
+    v, w = np.linalg.norm(twists[:, :3], axis=1), np.linalg.norm(twists[:, 3:], axis=1)
+    stat = lambda a, q: float(np.percentile(a, q)) if len(a) else float("nan")  # noqa: E731
+    lat = m.latency_s * 1e3
+    return UnlabelledStats(
+        float(np.isin(m.status[after], ("tracking", "coasting")).mean()) if after.any() else float("nan"), seconds,
+        stat(jitter, 50), stat(jitter, 95), stat(v, 50), stat(v, 95), stat(w, 50), stat(w, 95), stat(lat, 50),
+        stat(lat, 99), undefined,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -40,6 +97,12 @@ class ReplayReport:
     summaries: dict[str, Summary]
     reference_px: np.ndarray | None = None
     floor_median_px: float = float("nan")  # the log's rigid floor (ground truth only), after settle_s
+    unlabelled: dict | None = None  # method -> UnlabelledStats
+
+    @property
+    def scored(self) -> bool:
+        """Against ground truth or a reference (else only :attr:`unlabelled` says anything)."""
+        return self.against != NO_TRUTH
 
     def to_json(self) -> dict:
         """Summaries and per-frame series as plain JSON types (NaN as null)."""
@@ -56,6 +119,10 @@ class ReplayReport:
                       "rot_err_deg": clean(m.rot_err_deg), "pos_err_m": clean(m.pos_err_m),
                       "status": list(m.status), "latency_ms": clean(m.latency_s * 1e3)}  # fmt: skip
             out["methods"][name] = {"summary": summary, **series}
+            if self.unlabelled and name in self.unlabelled:
+                u = vars(self.unlabelled[name])
+                out["methods"][name]["unlabelled"] = {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                                                      for k, v in u.items()}  # fmt: skip
         return out
 
 
@@ -101,10 +168,13 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
     progress : callable, optional
         ``progress(method, frames_done, frames_total)``.
 
+    Without ground truth or a reference the errors are NaN and the report's ``against`` is
+    :data:`NO_TRUTH`; :attr:`ReplayReport.unlabelled` holds what can be known either way.
+
     Raises
     ------
     LogFormatError
-        The log has no ground truth and no reference was given, or it has no frames.
+        The log has no frames.
     """
     if len(log) == 0:
         raise LogFormatError(f"{log.source}: no frames to replay")
@@ -113,7 +183,7 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
     elif reference_px is not None:
         truth, against = np.asarray(reference_px, dtype=np.float64).reshape(len(KEYPOINTS), 2), "reference setpoint"
     else:
-        raise LogFormatError(f"{log.source}: the log has no ground truth; give a reference setpoint")
+        truth, against = None, NO_TRUTH
     metrics, summaries = {}, {}
     for method in methods:
         tick = None if progress is None else (lambda j, m=method: progress(m, j, len(log)))
@@ -126,15 +196,17 @@ def replay(log: Log, rig: StereoRig, methods=METHODS, standoff_m: float = 2.0, s
     if log.has_truth and log.shape_body is not None:
         e = rigid_floor_errors(log.shape_body, truth, rig.left, standoff_m)[log.t_s - log.t_s[0] >= settle_s]
         floor = float(np.median(e)) if e.size else floor
+    unlabelled = {name: unlabelled_stats(m, rig, settle_s) for name, m in metrics.items() if m.estimates}
     return ReplayReport(log.source or "log", len(log), float(log.t_s[-1] - log.t_s[0]), against, standoff_m, sigma_px,
-                        settle_s, metrics, summaries, None if log.has_truth else truth, floor)  # fmt: skip
+                        settle_s, metrics, summaries, None if log.has_truth else truth, floor, unlabelled)  # fmt: skip
 
 
 REPLAY_FIGURES = ("setpoints.png", "error.png", "status.png")
 
 
 def output_names(methods, plots: bool = True) -> list[str]:
-    """The files :func:`write_outputs` writes for these methods (the batch's with the tracker)."""
+    """The files :func:`write_outputs` may write for these methods (the batch's with the tracker;
+    ``error.png`` only where there is something to score against)."""
     names = ["metrics.json"] + [f"{m}.tum" for m in methods] + (["tracker_batch.tum"] if "tracker" in methods else [])
     return names + (list(REPLAY_FIGURES) if plots else [])
 
@@ -157,5 +229,5 @@ def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots
     if plots:
         from f2f_track import plots as P
 
-        written += P.replay_figures(report, log, rig, out)
+        written += P.replay_figures(report, log, rig, out, error=report.scored)
     return written

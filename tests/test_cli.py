@@ -71,7 +71,7 @@ def test_replay_of_a_deeplabcut_csv_pair_with_a_map(sim_log, tmp_path, capsys):
     np.testing.assert_allclose(read_log(tmp_path / "dlc.jsonl").left, log.left, atol=5.001e-5)
 
 
-def test_replay_without_truth_or_reference_and_malformed_log_are_one_line_errors(sim_log, tmp_path, capsys):
+def test_a_malformed_log_is_a_one_line_error_and_a_log_without_truth_is_reported(sim_log, tmp_path, capsys):
     lines = sim_log.read_text().splitlines()
     bad = tmp_path / "bad.jsonl"
     bad.write_text("\n".join(lines[:10] + [lines[10][:40]]) + "\n")
@@ -80,9 +80,20 @@ def test_replay_without_truth_or_reference_and_malformed_log_are_one_line_errors
     assert err.startswith("f2f-track: error: ") and "bad.jsonl:11 (frame 9): not JSON" in err and "\n" not in err
     dlc = tmp_path / "l.csv"
     write_dlc_csv(dlc, list(KEYPOINTS), read_log(sim_log).left)
-    assert main(["replay", "--dlc", str(dlc), str(dlc), "--rate-hz", "15", "--rig",
-                 str(DEMO_LOGS[0].parent.parent.parent / "calib" / "paper_640x480.yaml")]) == 1  # fmt: skip
-    assert "no ground truth; give a reference setpoint" in capsys.readouterr().err
+    dlc_right = tmp_path / "r.csv"
+    write_dlc_csv(dlc_right, list(KEYPOINTS), read_log(sim_log).right)
+    out = tmp_path / "out"
+    assert main(["replay", "--dlc", str(dlc), str(dlc_right), "--rate-hz", "15", "--out", str(out), "--rig",
+                 str(DEMO_LOGS[0].parent.parent.parent / "calib" / "paper_640x480.yaml")]) in (0, None)  # fmt: skip
+    text = capsys.readouterr().out
+    assert "no ground truth and no reference" in text and "jitter" in text
+    (row,) = [line.split() for line in text.splitlines() if line.split()[:1] == ["tracker"] and "%" in line.split()[1]]
+    metrics = json.loads((out / "metrics.json").read_text())
+    u = metrics["methods"]["tracker"]["unlabelled"]
+    assert float(row[1].rstrip("%")) == pytest.approx(100 * u["availability"], abs=0.06)
+    assert u["availability"] > 0.9 and 0 < u["jitter_px_median"] < 50 and u["seconds_per_status"]["tracking"] > 1
+    assert metrics["against"].startswith("nothing") and not (out / "error.png").exists()
+    assert (out / "status.png").is_file() and (out / "tracker.tum").is_file()
 
 
 def test_table1_prints_the_paper_layout(capsys):

@@ -41,8 +41,11 @@ def test_methods_run_side_by_side_on_the_same_frames(log, paper_rig):
 
 def test_against_a_reference_setpoint(log, paper_rig, tmp_path):
     truth_free = dataclasses.replace(log, body2cam=None, shape_body=None)
-    with pytest.raises(LogFormatError, match="no ground truth; give a reference setpoint"):
-        replay(truth_free, paper_rig)
+    bare = replay(truth_free, paper_rig, methods=("tracker",), batch=False)  # neither: what can be known
+    assert not bare.scored and np.isnan(bare.metrics["tracker"].setpoint_err_px).all()
+    u = bare.unlabelled["tracker"]
+    assert u.availability > 0.9 and sum(u.seconds_per_status.values()) == pytest.approx(log.t_s[-1] - 1.0, abs=0.2)
+    assert 0 < u.jitter_px_median < 20 and np.isfinite(u.speed_m_per_s_p95) and u.latency_ms_median > 0
     ref = log.true_setpoint_px(paper_rig, 2.0)[0] + 3.0
     np.savetxt(tmp_path / "ref.txt", ref)
     r = replay(truth_free, paper_rig, methods=("tracker",), reference_px=read_reference(tmp_path / "ref.txt"))
