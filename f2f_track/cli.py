@@ -208,7 +208,8 @@ def _track(args) -> None:
     from f2f_track.image_replay import folder_pairs, track_images, video_pairs
     from f2f_track.tracker import Tracker
 
-    check_output_folder(args.out, ["log.jsonl"], [args.left, args.right, args.bag, args.model], args.force)
+    check_output_folder(args.out, ["log.jsonl", "tracker.tum"], [args.left, args.right, args.bag, args.model],
+                        args.force)  # fmt: skip
     check_outputs([args.overlay_video], [args.left, args.right, args.bag], args.force)
     rig = _load_rig(args.rig)
     detector = KeypointDetector.load(args.model)
@@ -230,12 +231,14 @@ def _track(args) -> None:
     bar = _Progress()
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
     counts = track_images(frames, rig, detector, log_path, tracker, args.out / "overlays" if args.overlays else None,
-                          lambda done: bar("tracked", done), args.overlay_video, args.rate_hz)  # fmt: skip
+                          lambda done: bar("tracked", done), args.overlay_video, args.rate_hz,
+                          args.out / "tracker.tum")  # fmt: skip
     bar.end()
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
           f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
-          f"{unpaired} unpaired images skipped; log {log_path}")  # fmt: skip
+          f"{unpaired} unpaired images skipped; log {log_path} (detections, estimates, IBVS twist), "
+          f"{args.out / 'tracker.tum'}")  # fmt: skip
 
 
 def _demo_images(args) -> None:

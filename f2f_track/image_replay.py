@@ -21,6 +21,7 @@ from f2f_track.errors import ImageError
 from f2f_track.estimate import Estimate
 from f2f_track.io.log import LogWriter
 from f2f_track.io.outputs import atomic_image, atomic_path
+from f2f_track.io.tum import write_tum
 from f2f_track.rig import StereoRig
 from f2f_track.tracker import Tracker
 
@@ -129,8 +130,10 @@ def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate |
 
 def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | None = None,
                  overlay_dir=None, progress: Callable[[int], None] | None = None, overlay_video=None,
-                 video_fps: float = 15.0) -> dict:  # fmt: skip
-    """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`).
+                 video_fps: float = 15.0, tum_path=None) -> dict:  # fmt: skip
+    """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`):
+    the detections and the tracker's estimate with its IBVS step (the log's ``estimate``,
+    docs/log_format.md); ``tum_path``: also the estimated ``body2cam`` as a TUM trajectory.
 
     Overlays (:func:`draw_overlay`) go to ``overlay_dir`` as PNGs and/or to ``overlay_video``
     (Motion-JPEG AVI at ``video_fps``). Returns counts: ``frames``, ``estimates`` and the
@@ -146,6 +149,8 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
     if overlay is not None:
         overlay.mkdir(parents=True, exist_ok=True)
     counts: dict[str, int] = {"frames": 0, "estimates": 0}
+    poses: dict[int, np.ndarray] = {}
+    stamps: list[float] = []
     with contextlib.ExitStack() as stack:  # closed last-in first-out: the log, the video, its rename
         video = None
         if overlay_video is not None:  # written whole or not at all, as the log
@@ -162,9 +167,18 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                     raise ImageError(f"{name}: image size {img.shape[1]}x{img.shape[0]} does not match the rig's "
                                      f"{rig.size[0]}x{rig.size[1]}")  # fmt: skip
             left, right = detector.stereo(frame.left, frame.right)
-            log.write(frame.t_s, left, right, images=frame.source)
             est = tracker.update(frame.t_s, left, right)
+            command = None
+            if est is not None and est.status != "lost":
+                try:
+                    command = tracker.ibvs(est)
+                except ValueError:  # a keypoint at or behind the camera: no IBVS step this frame
+                    command = None
+            log.write(frame.t_s, left, right, images=frame.source, estimate=est, command=command, with_estimate=True)
+            if est is not None and est.status != "lost":
+                poses[j] = est.body2cam
             counts["frames"] += 1
+            stamps.append(frame.t_s)
             if est is not None:
                 counts["estimates"] += 1
                 counts[est.status] = counts.get(est.status, 0) + 1
@@ -176,4 +190,9 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                     video.write(drawn)
             if progress is not None and j % 50 == 0:
                 progress(j)
+    if tum_path is not None:
+        T = np.full((len(stamps), 4, 4), np.nan)
+        for j, pose in poses.items():
+            T[j] = pose
+        write_tum(tum_path, np.array(stamps), T, comment=f"f2f_track tracker, body2cam, on {log_path}")
     return counts

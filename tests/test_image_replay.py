@@ -228,3 +228,58 @@ def test_detect_dive_carries_the_ground_truth(paper_rig):
     assert errors.size > 0 and (errors > 100).all()  # a detector that answers (0.5, 0.5) everywhere is far off
     np.testing.assert_array_equal(log.body2cam, sc.body2cam)
     assert (log.left == 0.5).all() and (log.right == 0.25).all() and log.meta["detector"] == "fixed"
+
+
+class _ScenarioDetector:
+    """Hands out a simulated scenario's detections in order, as a detector would per frame."""
+
+    source = "scenario"
+
+    def __init__(self, scenario):
+        self.sc, self.j = scenario, 0
+
+    def stereo(self, left, right):
+        j, self.j = self.j, self.j + 1
+        return self.sc.left[j], self.sc.right[j]
+
+
+def test_track_logs_each_estimate_with_its_ibvs_step_and_a_tum_file(paper_rig, tmp_path):
+    import dataclasses
+
+    from f2f_track.image_replay import StereoFrame
+    from f2f_track.io.tum import read_tum
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+    from f2f_track.tracker import Tracker
+
+    sc = make_scenario(dataclasses.replace(SCENARIOS["station_keeping"], duration_s=3.0), paper_rig,
+                       DetectorModel(sigma_px=2.0), seed=1)  # fmt: skip
+    blank = np.zeros((paper_rig.size[1], paper_rig.size[0], 3), np.uint8)
+    frames = [StereoFrame(float(t), blank, blank, (f"l{j}", f"r{j}")) for j, t in enumerate(sc.t_s)]
+    track_images(frames, paper_rig, _ScenarioDetector(sc), tmp_path / "log.jsonl", Tracker(paper_rig, sigma_px=2.0),
+                 tum_path=tmp_path / "tracker.tum")  # fmt: skip
+    log = read_log(tmp_path / "log.jsonl")
+    again = Tracker(paper_rig, sigma_px=2.0)  # the same frames, the same estimates
+    n = 0
+    for j in range(len(log)):
+        est = again.update(sc.t_s[j], sc.left[j], sc.right[j])
+        got, cmd = log.estimates[j], log.commands[j]
+        if est is None:
+            assert got is None
+            continue
+        n += 1
+        assert got.status == est.status and got.flags == est.flags
+        np.testing.assert_allclose(got.body2cam, est.body2cam, atol=1e-8)
+        np.testing.assert_allclose(got.covariance, est.covariance, rtol=1e-9)
+        np.testing.assert_allclose(got.setpoint_px, est.setpoint_px, atol=1e-8)
+        np.testing.assert_allclose(cmd.twist, again.ibvs(est).twist, atol=1e-8)
+    assert n > 0.8 * len(log)
+    t, T = read_tum(tmp_path / "tracker.tum")
+    assert len(t) == n and np.allclose(T[-1], log.estimates[-1].body2cam, atol=1e-4)
+    # the log round-trips, estimates included
+    from f2f_track.io.log import write_log
+
+    write_log(tmp_path / "again.jsonl", log)
+    back = read_log(tmp_path / "again.jsonl")
+    np.testing.assert_allclose(back.estimates[-1].depth_m, log.estimates[-1].depth_m)
+    np.testing.assert_allclose(back.commands[-1].error, log.commands[-1].error)

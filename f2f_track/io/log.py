@@ -13,6 +13,14 @@ Line 1 is the header, every further line one frame::
 - ``images`` (optional): paths of the two images, relative to the log's folder or absolute.
 - ``truth`` (optional, simulated logs): ``body2cam`` (4x4, row-major nested lists, metres) and
   ``shape_body`` (6x3, metres), the true published body frame and shape of that frame.
+- ``estimate`` (optional, written by ``f2f-track track``): the tracker's output of that frame,
+  ``null`` where it had none: ``status``, ``body2cam`` (4x4), ``covariance`` (6x6 of ``body2cam``
+  in the body frame's tangent, rotation first (rad), then translation (m); ``null`` where none),
+  ``shape_body`` (6x3, m), ``setpoint_px`` (6x2), ``setpoint_norm`` (6x2), ``setpoint_depth_m``
+  (6), ``features_px`` (6x2), ``depth_m`` (6), ``flags``, ``orientation_ambiguous``, and
+  ``ibvs``: ``error`` (12, s - s* in normalised coordinates, u then v per keypoint) and
+  ``twist`` (6, ``vx vy vz`` m/s and ``wx wy wz`` rad/s of the left camera), ``null`` where the
+  IBVS step is undefined.
 - ``rig`` (optional): ``left``/``right`` cameras (``K`` 3x3, ``D``, ``size`` [w, h], ``model``)
   and ``R`` (3x3), ``T`` (3, m) of ``camL2camR``; the calibration the log was recorded with.
 - ``frame`` counts from 0 without gaps; ``t_s`` is seconds and strictly increasing.
@@ -30,6 +38,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -46,6 +55,7 @@ __all__ = [
     "PX_DECIMALS",
     "TRUTH_DECIMALS",
     "Log",
+    "LoggedCommand",
     "LogWriter",
     "read_log",
     "write_log",
@@ -57,13 +67,21 @@ FORMAT = "f2f_track-log"
 VERSION = 1
 
 
+class LoggedCommand(NamedTuple):
+    """A logged IBVS step: ``twist`` (6,) ``vx vy vz wx wy wz`` and ``error`` (12,) s - s*."""
+
+    twist: np.ndarray
+    error: np.ndarray
+
+
 @dataclass(frozen=True)
 class Log:
     """Frames of a log, arrays indexed by frame.
 
     ``t_s`` (N,) seconds; ``left``/``right`` (N, 6, 3) ``(u_px, v_px, likelihood)`` raw pixels,
     NaN rows where not detected; ``images`` N pairs of paths or None; ``body2cam`` (N, 4, 4) and
-    ``shape_body`` (N, 6, 3) ground truth or None; ``rig`` the recording rig or None.
+    ``shape_body`` (N, 6, 3) ground truth or None; ``rig`` the recording rig or None;
+    ``estimates``/``commands`` the logged tracker outputs (see the module) or None.
     """
 
     t_s: np.ndarray
@@ -75,6 +93,8 @@ class Log:
     shape_body: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
     source: str | None = None
+    estimates: tuple | None = None  # per frame an Estimate or None, where the log has them
+    commands: tuple | None = None  # per frame a LoggedCommand or None
 
     def __len__(self) -> int:
         return int(self.t_s.size)
@@ -159,8 +179,11 @@ class LogWriter:
         self._file.write(json.dumps(header) + "\n")
 
     def write(self, t_s: float, left, right, images: tuple[str, str] | None = None, body2cam=None,
-              shape_body=None) -> None:  # fmt: skip
-        """Append one frame; ``left``/``right`` (6, 3) with NaN rows for missing detections.
+              shape_body=None, estimate=None, command=None, with_estimate: bool = False) -> None:  # fmt: skip
+        """Append one frame; ``left``/``right`` (6, 3) with NaN rows for missing detections;
+        ``estimate`` (an :class:`~f2f_track.Estimate`) and ``command`` (an
+        :class:`~f2f_track.ibvs.IBVSCommand`), or ``with_estimate`` to write ``null`` for a frame
+        without one.
 
         Raises LogFormatError for a timestamp that is not finite or not after the previous one,
         or arrays of the wrong shape (a writer must not produce a log its reader rejects).
@@ -181,6 +204,8 @@ class LogWriter:
                 "body2cam": np.round(np.asarray(body2cam, dtype=np.float64), TRUTH_DECIMALS).tolist(),
                 "shape_body": np.round(np.asarray(shape_body, dtype=np.float64), TRUTH_DECIMALS).tolist(),
             }
+        if estimate is not None or with_estimate:
+            rec["estimate"] = None if estimate is None else _estimate_to_dict(estimate, command)
         self._file.write(json.dumps(rec) + "\n")
         self._n, self._last_t = self._n + 1, t_s
 
@@ -208,13 +233,53 @@ class LogWriter:
             self.abort()
 
 
+_EST_ARRAYS = {"body2cam": (4, 4), "shape_body": (N_KEYPOINTS, 3), "setpoint_px": (N_KEYPOINTS, 2),
+               "setpoint_norm": (N_KEYPOINTS, 2), "setpoint_depth_m": (N_KEYPOINTS,),
+               "features_px": (N_KEYPOINTS, 2), "depth_m": (N_KEYPOINTS,)}  # fmt: skip
+
+
+def _estimate_to_dict(est, command) -> dict:
+    r = lambda a: np.round(np.asarray(a, dtype=np.float64), TRUTH_DECIMALS).tolist()  # noqa: E731
+    out = {"status": est.status, **{k: r(getattr(est, k)) for k in _EST_ARRAYS},
+           "covariance": None if est.covariance is None else np.asarray(est.covariance, dtype=np.float64).tolist(),
+           "flags": list(est.flags), "orientation_ambiguous": bool(est.orientation_ambiguous)}  # fmt: skip
+    if not all(np.isfinite(v).all() for k, v in out.items() if k in _EST_ARRAYS):
+        raise LogFormatError(f"estimate at t={est.t_s}: not finite (the tracker never gives one)")
+    out["ibvs"] = None if command is None else {"error": r(command.error), "twist": r(command.twist)}
+    return out
+
+
+def _estimate_from_dict(d, t_s: float, where: str):
+    from f2f_track.estimate import STATUSES, Estimate
+
+    if d is None:
+        return None, None
+    if not isinstance(d, dict) or d.get("status") not in STATUSES:
+        raise LogFormatError(f"{where}: estimate: expected an object with a status among {STATUSES}")
+    arrays = {k: _array(d[k], shape, f"{where}: estimate.{k}") for k, shape in _EST_ARRAYS.items()}
+    cov = None if d.get("covariance") is None else _array(d["covariance"], (6, 6), f"{where}: estimate.covariance")
+    flags = d.get("flags", [])
+    if not isinstance(flags, list) or not all(isinstance(f, str) for f in flags):
+        raise LogFormatError(f"{where}: estimate.flags: expected a list of strings")
+    est = Estimate(t_s=t_s, status=d["status"], covariance=cov, flags=tuple(flags),
+                   orientation_ambiguous=bool(d.get("orientation_ambiguous", False)), **arrays)  # fmt: skip
+    ibvs = d.get("ibvs")
+    command = None
+    if ibvs is not None:
+        command = LoggedCommand(_array(ibvs["twist"], (6,), f"{where}: estimate.ibvs.twist"),
+                                _array(ibvs["error"], (2 * N_KEYPOINTS,), f"{where}: estimate.ibvs.error"))  # fmt: skip
+    return est, command
+
+
 def write_log(path, log: Log) -> None:
     """Write a whole :class:`Log` (its ``rig`` and ``meta`` go into the header)."""
     with LogWriter(path, log.rig, log.meta) as w:
         for j in range(len(log)):
             w.write(log.t_s[j], log.left[j], log.right[j], log.images[j] if log.images else None,
                     None if log.body2cam is None else log.body2cam[j],
-                    None if log.shape_body is None else log.shape_body[j])  # fmt: skip
+                    None if log.shape_body is None else log.shape_body[j],
+                    None if log.estimates is None else log.estimates[j],
+                    None if log.commands is None else log.commands[j], log.estimates is not None)  # fmt: skip
 
 
 # ---- reading ---------------------------------------------------------------------------------
@@ -282,7 +347,7 @@ def read_log(path) -> Log:
         raise LogFormatError(f"{path}: empty file, expected a header line")
     h = _header(lines[0], f"{path}:1")
     rig = rig_from_dict(h["rig"], str(path)) if h.get("rig") is not None else None
-    t, left, right, images, b2c, shapes = [], [], [], [], [], []
+    t, left, right, images, b2c, shapes, ests, cmds, n_est = [], [], [], [], [], [], [], [], 0
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
@@ -307,11 +372,18 @@ def read_log(path) -> Log:
             if "truth" in rec:
                 b2c.append(_array(rec["truth"]["body2cam"], (4, 4), f"{where}: truth.body2cam"))
                 shapes.append(_array(rec["truth"]["shape_body"], (N_KEYPOINTS, 3), f"{where}: truth.shape_body"))
+            if "estimate" in rec:
+                est, cmd = _estimate_from_dict(rec["estimate"], ts, where)
+                n_est += 1
+            else:
+                est, cmd = None, None
+            ests.append(est)
+            cmds.append(cmd)
         except (KeyError, TypeError) as exc:
             raise LogFormatError(f"{where}: missing or malformed field {exc}") from None
         except (ValueError, OverflowError) as exc:  # float("abc"), float(10**400) and the like
             raise LogFormatError(f"{where}: {exc}") from None
-    for name, got in (("images", images), ("truth", b2c)):
+    for name, got in (("images", images), ("truth", b2c), ("estimate", [None] * n_est)):
         if got and len(got) != len(t):
             raise LogFormatError(f"{path}: {name} in {len(got)} of {len(t)} frames; give it in all or none")
     empty = np.empty((0, N_KEYPOINTS, 3))
@@ -320,4 +392,5 @@ def read_log(path) -> Log:
         right=np.array(right) if right else empty, rig=rig, images=tuple(images) or None,
         body2cam=np.array(b2c) if b2c else None, shape_body=np.array(shapes) if shapes else None,
         meta=dict(h.get("meta") or {}), source=str(path),
+        estimates=tuple(ests) if n_est else None, commands=tuple(cmds) if n_est else None,
     )  # fmt: skip

@@ -164,3 +164,40 @@ def test_empty_and_missing_files(tmp_path):
 def test_log_length_and_truth_flag():
     log = Log(np.zeros(0), np.zeros((0, 6, 3)), np.zeros((0, 6, 3)))
     assert len(log) == 0 and not log.has_truth
+
+
+def _est_record(**over):
+    est = {"status": "tracking", "body2cam": np.eye(4).tolist(), "shape_body": np.zeros((6, 3)).tolist(),
+           "setpoint_px": np.zeros((6, 2)).tolist(), "setpoint_norm": np.zeros((6, 2)).tolist(),
+           "setpoint_depth_m": [2.0] * 6, "features_px": np.zeros((6, 2)).tolist(), "depth_m": [2.0] * 6,
+           "covariance": None, "flags": [], "orientation_ambiguous": False,
+           "ibvs": {"error": [0.0] * 12, "twist": [0.0] * 6}}  # fmt: skip
+    return {**est, **over}
+
+
+@pytest.mark.parametrize("estimate, match", [
+    (_est_record(status="dancing"), "estimate: expected an object with a status"),
+    (_est_record(depth_m=[2.0] * 5), r"estimate.depth_m: expected shape \(6,\)"),
+    (_est_record(covariance=[[1.0]]), r"estimate.covariance: expected shape \(6, 6\)"),
+    (_est_record(flags="swap"), "estimate.flags: expected a list of strings"),
+    (_est_record(ibvs={"error": [0.0] * 12, "twist": [0.0] * 5}), r"estimate.ibvs.twist"),
+])  # fmt: skip
+def test_a_malformed_logged_estimate_names_the_line_and_field(log_path, estimate, match):
+    lines = _lines(log_path)
+    for n in range(2, len(lines) + 1):  # every frame has an estimate field, or the log is refused
+        _edit(log_path, n, lambda s: json.dumps({**json.loads(s), "estimate": None}))
+    _edit(log_path, 3, lambda s: json.dumps({**json.loads(s), "estimate": estimate}))
+    with pytest.raises(LogFormatError, match=f"{log_path.name}:3 .*{match}"):
+        read_log(log_path)
+
+
+def test_a_logged_estimate_reads_back_and_a_partial_one_is_refused(log_path):
+    lines = _lines(log_path)
+    for n in range(2, len(lines) + 1):
+        _edit(log_path, n, lambda s: json.dumps({**json.loads(s), "estimate": _est_record()}))
+    log = read_log(log_path)
+    assert log.estimates[0].status == "tracking" and np.allclose(log.estimates[0].depth_m, 2.0)
+    assert log.commands[0].twist.shape == (6,)
+    _edit(log_path, 2, lambda s: json.dumps({k: v for k, v in json.loads(s).items() if k != "estimate"}))
+    with pytest.raises(LogFormatError, match=f"estimate in {len(lines) - 2} of {len(lines) - 1} frames"):
+        read_log(log_path)
