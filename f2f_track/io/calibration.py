@@ -5,7 +5,10 @@ Formats (see ../shared/FORMATS.md for the field names):
 - ``opencv``: OpenCV FileStorage YAML or XML (``M1/D1``, ``K1/D1`` or ``cameraMatrix1/
   distCoeffs1`` namings, ``R``, ``T``, optional ``image_width``/``image_height`` or ``size``);
 - ``ros``: a pair of ROS camera_info YAML files (left, right);
-- ``kalibr``: a Kalibr camchain YAML (``cam0``, ``cam1``).
+- ``kalibr``: a Kalibr camchain YAML (``cam0``, ``cam1``);
+- ``orbslam``: an ORB-SLAM2 or ORB-SLAM3 stereo settings file (read only);
+- ``dso``: DSO-style ``camera0.txt``/``camera1.txt`` with ``T_cam1_cam0`` or ``T_stereo`` beside
+  them, or their folder (read only).
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ from f2f_track.rig import StereoRig
 
 __all__ = ["detect_format", "load_rig", "save_rig", "FORMATS"]
 
-FORMATS = ("opencv", "ros", "kalibr")
+FORMATS = ("opencv", "ros", "kalibr")  # written as well as read
+READ_ONLY = ("orbslam", "dso")
 _OPENCV_KEYS = ("M1", "K1", "cameraMatrix1")
 
 
@@ -41,8 +45,21 @@ def parse_yaml(path: Path, text: str):
 
 
 def detect_format(path: Path) -> str:
-    """Return ``opencv``, ``ros`` or ``kalibr`` from the file's content."""
+    """Return ``opencv``, ``ros``, ``kalibr``, ``orbslam`` or ``dso`` from the file's content
+    (a folder: ``dso``)."""
+    from f2f_track.io.calib_dso import looks_like_dso
+    from f2f_track.io.calib_orbslam import looks_like_orbslam
+
+    if path.is_dir():
+        if (path / "camera0.txt").is_file():
+            return "dso"
+        raise CalibrationError("a folder is read as a DSO-style calibration, but it has no camera0.txt",
+                               source=str(path))  # fmt: skip
     text = read_text(path)
+    if looks_like_dso(text):
+        return "dso"
+    if looks_like_orbslam(text):
+        return "orbslam"
     head = text.lstrip()[:200]
     if head.startswith(("<?xml", "<opencv_storage")):
         return "opencv"
@@ -62,8 +79,8 @@ def detect_format(path: Path) -> str:
         if any(k in doc for k in _OPENCV_KEYS):
             return "opencv"
     raise CalibrationError(
-        "unrecognised calibration format: expected OpenCV FileStorage, a ROS camera_info or a "
-        "Kalibr camchain", source=str(path),
+        "unrecognised calibration format: expected OpenCV FileStorage, a ROS camera_info, a "
+        "Kalibr camchain, ORB-SLAM2/3 settings or a DSO-style camera0.txt", source=str(path),
     )  # fmt: skip
 
 
@@ -82,9 +99,16 @@ def field_context(source: Path, fieldmap: Mapping[str, str]) -> Iterator[None]:
 
 def load_rig(path: Path, right_path: Path | None = None, image_size=None) -> StereoRig:
     """See :meth:`f2f_track.StereoRig.load`."""
-    from f2f_track.io import calib_kalibr, calib_opencv, calib_ros
+    from f2f_track.io import calib_dso, calib_kalibr, calib_opencv, calib_orbslam, calib_ros
 
     fmt = detect_format(path)
+    if fmt == "dso":
+        return calib_dso.load(path, right_path)
+    if fmt == "orbslam":
+        if right_path is not None:
+            raise CalibrationError("an ORB-SLAM settings file holds both cameras; give no right_path",
+                                   source=str(right_path))  # fmt: skip
+        return calib_orbslam.load(path, image_size)
     if fmt == "opencv":
         return calib_opencv.load(path, right_path, image_size)
     if right_path is not None and fmt == "kalibr":
