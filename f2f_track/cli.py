@@ -123,7 +123,8 @@ def _replay(args) -> None:
     if args.log is not None:
         log = read_log(args.log)
     else:
-        log = import_dlc_pair(*args.dlc, bodyparts=args.bodyparts, rate_hz=args.rate_hz, timestamps=args.timestamps)
+        log = import_dlc_pair(*args.dlc, bodyparts=args.bodyparts, rate_hz=args.rate_hz, timestamps=args.timestamps,
+                              individual=args.individual)  # fmt: skip
     if args.rig is None and log.rig is None:
         raise LogFormatError(f"{log.source}: the log carries no rig; give --rig")
     rig = _load_rig(args.rig) if args.rig is not None else log.rig
@@ -138,7 +139,8 @@ def _import_dlc(args) -> None:
 
     check_outputs([args.out], [args.left, args.right, args.timestamps, *(args.rig or ())], args.force)
     rig = _load_rig(args.rig) if args.rig is not None else None
-    log = import_dlc_pair(args.left, args.right, args.bodyparts, args.rate_hz, args.timestamps, rig=rig)
+    log = import_dlc_pair(args.left, args.right, args.bodyparts, args.rate_hz, args.timestamps, rig=rig,
+                          individual=args.individual)  # fmt: skip
     write_log(args.out, log)
     print(f"wrote {len(log)} frames ({log.t_s[-1] - log.t_s[0]:.1f} s) to {args.out}")
 
@@ -693,10 +695,10 @@ def _parser_bench_servo(sub) -> None:
     bs.set_defaults(func=_bench_servo)
 
 
-def _add_rig(parser: argparse.ArgumentParser) -> None:
+def _add_rig(parser: argparse.ArgumentParser, default: str = "calib/paper_640x480.yaml") -> None:
     parser.add_argument("--rig", type=Path, nargs="+", action=_RigPaths, metavar="FILE",
-                        help="calibration file, or the left and right camera_info of a ROS pair "
-                             "(default: calib/paper_640x480.yaml)")  # fmt: skip
+                        help=f"calibration file (OpenCV, Kalibr, ORB-SLAM, a DSO folder), or the left and right "
+                             f"camera_info of a ROS pair (default: {default})")  # fmt: skip
 
 
 class _RigPaths(argparse.Action):
@@ -721,6 +723,7 @@ def _add_dlc_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bodyparts", help="bodypart map: 'part=keypoint,...' or a YAML file of part: keypoint")
     parser.add_argument("--rate-hz", type=_positive, help="frame rate of the videos, Hz (or --timestamps)")
     parser.add_argument("--timestamps", type=Path, help="file of one timestamp (s) per frame")
+    parser.add_argument("--individual", help="the individual to import from multi-animal DeepLabCut files")
 
 
 def _parser_demo(sub) -> None:
@@ -760,7 +763,7 @@ def _parser_import_dlc(sub) -> None:
     im.add_argument("right", type=Path, help="right camera's DeepLabCut output (.csv or .h5)")
     im.add_argument("--out", type=Path, required=True, help="log to write (.jsonl)")
     _add_force(im)
-    _add_rig(im)
+    _add_rig(im, default="none: the log carries no rig, and replay then needs --rig")
     _add_dlc_options(im)
     im.set_defaults(func=_import_dlc)
 

@@ -35,8 +35,10 @@ __all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_h5", "write_dlc_csv
 class DLCTable:
     """One camera's DeepLabCut output.
 
-    ``bodyparts`` the names in column order; ``frames`` (N,) the frame indices; ``xyl`` (N, P, 3)
-    ``(x_px, y_px, likelihood)``, NaN where missing (likelihood 1 where the file has none).
+    ``bodyparts`` the names in column order; ``frames`` (N,) the frame indices (labelled data,
+    indexed by image path: 0, 1, 2, ... in row order); ``xyl`` (N, P, 3) ``(x_px, y_px,
+    likelihood)``, NaN where missing (likelihood 1 where the file has none); ``images`` the image
+    path of each row of labelled data (``CollectedData_*.csv``), else None.
     """
 
     source: str
@@ -44,6 +46,7 @@ class DLCTable:
     bodyparts: tuple[str, ...]
     frames: np.ndarray
     xyl: np.ndarray
+    images: tuple[str, ...] | None = None
 
 
 def _float(cell: str, where: str) -> float:
@@ -88,7 +91,9 @@ def _columns(header: dict[str, list[str]], path: Path, individual: str | None) -
 
 
 def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
-    """Read a DeepLabCut CSV (single- or multi-animal; ``individual`` picks one).
+    """Read a DeepLabCut CSV (single- or multi-animal; ``individual`` picks one): the output of
+    ``analyze_videos`` (indexed by frame) or labelled data (``CollectedData_<scorer>.csv``,
+    indexed by image path in one column or, DeepLabCut >= 2.2, three).
 
     Raises
     ------
@@ -96,7 +101,7 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
         Unreadable file; a header without the ``scorer``/``bodyparts``/``coords`` rows or with
         columns that are not ``x, y[, likelihood]`` triplets; a row with another number of cells
         (truncated); a non-numeric cell; a likelihood outside [0, 1]; frame indices that do not
-        increase. The message names the file and line.
+        increase; a multi-animal file without ``individual``. The message names the file and line.
     """
     path = Path(path)
     try:
@@ -113,23 +118,37 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
             got = repr(rows[r][0]) if len(rows) > r and rows[r] else "nothing"
             raise LogFormatError(f"{path}: line {r + 1}: expected the {name!r} header row, got {got}")
         header[name] = rows[r]
+    if "individuals" in header and individual is None:
+        names = sorted(set(header["individuals"][1:]) - {""})
+        raise LogFormatError(f"{path}: a multi-animal file: give the individual to import (one of {names})")
+    # index columns: one (frame, or image path), or three (labelled data of DeepLabCut >= 2.2)
+    n_index = next((i for i, c in enumerate(header["coords"]) if c in ("x", "y")), 1)
+    ncells = len(header["coords"])
+    header = {k: [v[0], *v[n_index:]] for k, v in header.items()}
     starts, names = _columns(header, path, individual)
     width = 3 if "likelihood" in header["coords"] else 2
-    ncells = len(header["coords"])
-    frames, data = [], []
-    for n, row in enumerate(rows[len(header) :], start=len(header) + 1):
+    frames, data, images = [], [], []
+    for n, row in enumerate(rows[len(order) :], start=len(order) + 1):
         if not row:
             continue
         if len(row) != ncells:
             raise LogFormatError(f"{path}: line {n}: {len(row)} cells, expected {ncells} (truncated?)")
-        frame = _float(row[0], f"{path}: line {n}, column 1 (frame index)")
-        if frames and not frame > frames[-1]:
-            raise LogFormatError(f"{path}: line {n}: frame index {row[0]} does not increase")
-        frames.append(frame)
+        index = [c for c in row[:n_index] if c]
+        if n_index > 1 or (index and not _is_number(index[0])):  # labelled data: an image path
+            if not index:
+                raise LogFormatError(f"{path}: line {n}: no image path in the index column(s)")
+            images.append("/".join(index))
+            frames.append(float(len(frames)))
+        else:
+            frame = _float(row[0], f"{path}: line {n}, column 1 (frame index)")
+            if frames and not frame > frames[-1]:
+                raise LogFormatError(f"{path}: line {n}: frame index {row[0]} does not increase")
+            frames.append(frame)
         vals = np.ones((len(names), 3))
         for p, c in enumerate(starts):
             for k in range(width):
-                vals[p, k] = _float(row[c + k], f"{path}: line {n}, column {c + k + 1} ({names[p]})")
+                col = c + n_index - 1 + k
+                vals[p, k] = _float(row[col], f"{path}: line {n}, column {col + 1} ({names[p]})")
         lik = vals[:, 2]
         if ((lik < 0) | (lik > 1)).any():
             raise LogFormatError(f"{path}: line {n}: likelihood outside [0, 1]")
@@ -137,8 +156,18 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
         data.append(vals)
     if not data:
         raise LogFormatError(f"{path}: no frames after the header")
+    if images and len(images) != len(data):
+        raise LogFormatError(f"{path}: some rows are indexed by image path and some by frame")
     return DLCTable(str(path), header["scorer"][1] if len(header["scorer"]) > 1 else "", names,
-                    np.array(frames), np.array(data))  # fmt: skip
+                    np.array(frames), np.array(data), tuple(images) or None)  # fmt: skip
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
 
 
 def write_dlc_csv(path, bodyparts, xyl, scorer: str = "DLC_resnet50_f2f_track") -> None:
@@ -267,7 +296,10 @@ def import_dlc_pair(left_path, right_path, bodyparts=None, rate_hz: float | None
     Parameters
     ----------
     left_path, right_path : path
-        ``.csv`` or ``.h5`` of the same stereo video pair; rows are paired by frame index.
+        ``.csv`` or ``.h5`` of the same stereo video pair; rows are paired by frame index (labelled
+        data, indexed by image path: in row order, the image paths kept in the log).
+    individual : str, optional
+        The individual of a multi-animal file.
     bodyparts : dict or str, optional
         ``{bodypart: keypoint}`` (see :func:`parse_bodypart_map`); default: the files' bodyparts
         carry the :data:`KEYPOINTS` names.
@@ -283,6 +315,8 @@ def import_dlc_pair(left_path, right_path, bodyparts=None, rate_hz: float | None
     if (rate_hz is None) == (timestamps is None):
         raise LogFormatError("DeepLabCut import: give exactly one of a frame rate and a timestamp file")
     tables = [read_dlc(p, individual) for p in (left_path, right_path)]
+    if (tables[0].images is None) != (tables[1].images is None):
+        raise LogFormatError(f"{right_path}: one file is labelled data (indexed by image path) and the other not")
     if not np.array_equal(tables[0].frames, tables[1].frames):
         raise LogFormatError(f"{right_path}: frame indices differ from {left_path}'s "
                              f"({tables[1].frames.size} vs {tables[0].frames.size} rows)")  # fmt: skip
@@ -296,4 +330,9 @@ def import_dlc_pair(left_path, right_path, bodyparts=None, rate_hz: float | None
         t_s = read_timestamps(timestamps, tables[0].frames.size)
     meta = {"source": "deeplabcut", "left": str(left_path), "right": str(right_path), "scorer": tables[0].scorer,
             "bodyparts": mapping or {k: k for k in KEYPOINTS}}  # fmt: skip
-    return Log(t_s=t_s, left=left, right=right, rig=rig, meta=meta, source=f"{left_path} + {right_path}")
+    images = None
+    if tables[0].images is not None:  # labelled data: rows paired in order, their images kept
+        images = tuple(zip(tables[0].images, tables[1].images, strict=True))
+        meta["labelled_data"] = True
+    return Log(t_s=t_s, left=left, right=right, rig=rig, images=images, meta=meta,
+               source=f"{left_path} + {right_path}")  # fmt: skip

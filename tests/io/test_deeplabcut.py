@@ -82,12 +82,21 @@ def test_multi_animal_header_and_labelled_data(tmp_path):
     )
     t = read_dlc_csv(path, individual="diver2")
     assert t.bodyparts == ("neck",) and t.xyl[0, 0].tolist() == [3.0, 4.0, 0.6]
-    with pytest.raises(LogFormatError, match="repeated bodyparts"):
+    with pytest.raises(LogFormatError, match=r"multi-animal file: give the individual.*'diver1', 'diver2'"):
         read_dlc_csv(path)
-    labelled = tmp_path / "CollectedData_me.csv"
-    labelled.write_text("scorer,me,me,me,me\nbodyparts,neck,neck,l_hip,l_hip\ncoords,x,y,x,y\nimg0.png,1,2,,\n"
-                        "img1.png,3,4,5,6\n")  # fmt: skip
-    with pytest.raises(LogFormatError, match=r"line 4, column 1 \(frame index\): 'img0.png' is not a number"):
+    labelled = tmp_path / "CollectedData_me.csv"  # indexed by image path (one column)
+    labelled.write_text("scorer,me,me,me,me\nbodyparts,neck,neck,l_hip,l_hip\ncoords,x,y,x,y\n"
+                        "labeled-data/m4s1/img0000.png,1,2,,\nlabeled-data/m4s1/img0001.png,3,4,5,6\n")  # fmt: skip
+    t = read_dlc_csv(labelled)
+    assert t.images == ("labeled-data/m4s1/img0000.png", "labeled-data/m4s1/img0001.png")
+    assert t.frames.tolist() == [0.0, 1.0] and np.isnan(t.xyl[0, 1]).all() and t.xyl[1, 1].tolist() == [5, 6, 1]
+    three = tmp_path / "CollectedData_3.csv"  # DeepLabCut >= 2.2: the path in three columns, multi-animal
+    three.write_text("scorer,,,me,me,me,me\nindividuals,,,d1,d1,d2,d2\nbodyparts,,,neck,neck,neck,neck\n"
+                     "coords,,,x,y,x,y\nlabeled-data,m4s1,img0000.png,1,2,7,8\n")  # fmt: skip
+    t = read_dlc_csv(three, individual="d2")
+    assert t.images == ("labeled-data/m4s1/img0000.png",) and t.xyl[0, 0].tolist() == [7, 8, 1]
+    labelled.write_text(labelled.read_text() + "labeled-data/m4s1/img0002.png,x,2,,\n")
+    with pytest.raises(LogFormatError, match=r"line 6, column 2 \(neck\): 'x' is not a number"):
         read_dlc_csv(labelled)
 
 
