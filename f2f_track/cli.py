@@ -18,27 +18,47 @@ __all__ = ["main"]
 
 
 class _Progress:
-    """One line of progress on stderr for long runs (the library only calls back): a bar when
-    the total is known, a count otherwise; silent for runs under ``min_total`` frames. ``end()``
-    finishes the line."""
+    """Progress on stderr for long runs (the library only calls back): on a terminal one line
+    redrawn, a bar when the total is known, a count otherwise; redirected, one line per label
+    when it ends (no carriage returns in a log file). Silent for runs under ``min_total`` frames.
+    ``end()`` finishes the line at the total (the callbacks come every few frames, not on the
+    last)."""
 
-    def __init__(self, min_total: int = 0):
+    def __init__(self, min_total: int = 0, stream=None):
         self.min_total = min_total
-        self._shown = False
+        self.stream = stream
+        self._last: tuple[str, int, int | None] | None = None
+
+    def _out(self):
+        return self.stream or sys.stderr
+
+    def _line(self, label: str, done: int, total: int | None) -> str:
+        count = f"{done}" if total is None else f"[{'#' * int(30 * done / max(total, 1)):.<30}] {done}/{total}"
+        return f"  {label:10} {count} frames"
 
     def __call__(self, label: str, done: int, total: int | None = None) -> None:
         if total is not None and total < self.min_total:
             return
-        if self._shown and done == 0:
-            print(file=sys.stderr)  # a new label starts its own line
-        count = f"{done}" if total is None else f"[{'#' * int(30 * done / total):.<30}] {done}/{total}"
-        print(f"\r  {label:10} {count} frames", end="", file=sys.stderr, flush=True)
-        self._shown = True
+        out = self._out()
+        tty = out.isatty()
+        if self._last is not None and self._last[0] != label:
+            self._finish(self._last)  # a new label starts its own line
+        if tty:
+            print("\r" + self._line(label, done, total), end="", file=out, flush=True)
+        self._last = (label, done, total)
 
-    def end(self) -> None:
-        if self._shown:
-            print(file=sys.stderr)
-        self._shown = False
+    def _finish(self, last) -> None:
+        label, done, total = last
+        out = self._out()
+        print(("\r" if out.isatty() else "") + self._line(label, total if total is not None else done, total),
+              file=out, flush=True)  # fmt: skip
+
+    def end(self, done: int | None = None) -> None:
+        """Finish the line: at the total, or at ``done`` where the total was not known."""
+        if self._last is not None:
+            label, last, total = self._last
+            self._finish((label, done if done is not None else last, total))
+        self._last = None
 
 
 def _load_rig(paths):
@@ -235,7 +255,7 @@ def _track(args) -> None:
     counts = track_images(frames, rig, detector, log_path, tracker, args.out / "overlays" if args.overlays else None,
                           lambda done: bar("tracked", done), args.overlay_video, args.rate_hz,
                           args.out / "tracker.tum")  # fmt: skip
-    bar.end()
+    bar.end(counts["frames"])
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
           f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
@@ -268,7 +288,7 @@ def _demo_images(args) -> None:
 
     def overlay(j, frame, left, right):
         est = tracker.update(frame.t_s, left, right)
-        drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
+        drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff, (frame.right, right))
         atomic_image(out / "overlays" / f"{j:06d}.png", drawn)
         if j % 30 == 0:
             bar("rendered", j, scenario.t_s.size)

@@ -109,23 +109,48 @@ def video_pairs(left_video, right_video, rate_hz: float | None = None) -> Iterat
             cap.release()
 
 
-def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate | None, pcutoff: float) -> np.ndarray:
-    """The left image with the detections (crosses; grey below the cut-off), the setpoint (circles)
-    and the status."""
-    out = image.copy()
+_DETECTED, _BELOW, _SETPOINT, _FEATURE = (0, 255, 0), (128, 128, 128), (0, 200, 255), (255, 80, 0)
+_LEGEND = (("detection", _DETECTED, "cross"), ("below the cut-off", _BELOW, "cross"),
+           ("setpoint s*", _SETPOINT, "ring"), ("feature s", _FEATURE, "dot"))  # fmt: skip
+
+
+def _marks(out: np.ndarray, detections, pcutoff: float) -> None:
     for u, v, lik in detections:
         if np.isfinite(u):
-            colour = (0, 255, 0) if lik >= pcutoff else (128, 128, 128)
+            colour = _DETECTED if lik >= pcutoff else _BELOW
             cv2.drawMarker(out, (int(round(u)), int(round(v))), colour, cv2.MARKER_CROSS, 12, 2)
+
+
+def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate | None, pcutoff: float,
+                 right: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:  # fmt: skip
+    """The left image with the detections (crosses; grey below the cut-off), the estimate's
+    setpoint s* (rings) and features s (dots), the status and a legend; with ``right`` (the
+    right image and its detections) both views side by side, the right one with its detections."""
+    out = image.copy()
+    _marks(out, detections, pcutoff)
     text = "no estimate"
     if estimate is not None:
         for u, v in estimate.setpoint_px:
-            cv2.circle(out, (int(round(u)), int(round(v))), 7, (0, 200, 255), 2)
+            cv2.circle(out, (int(round(u)), int(round(v))), 7, _SETPOINT, 2)
         for u, v in estimate.features_px:
-            cv2.circle(out, (int(round(u)), int(round(v))), 3, (255, 80, 0), -1)
+            cv2.circle(out, (int(round(u)), int(round(v))), 3, _FEATURE, -1)
         text = f"{estimate.status}  {estimate.body2cam[2, 3]:.2f} m"
-    cv2.putText(out, text, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 2)
-    return out
+    cv2.putText(out, "left  " + text if right is not None else text, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.7,
+                (255, 255, 255), 2)  # fmt: skip
+    y = out.shape[0] - 10 - 18 * (len(_LEGEND) - 1)
+    for n, (name, colour, kind) in enumerate(_LEGEND):
+        p = (16, y + 18 * n)
+        if kind == "cross":
+            cv2.drawMarker(out, p, colour, cv2.MARKER_CROSS, 10, 2)
+        else:
+            cv2.circle(out, p, 5 if kind == "ring" else 3, colour, 2 if kind == "ring" else -1)
+        cv2.putText(out, name, (30, p[1] + 5), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1)
+    if right is None:
+        return out
+    other = right[0].copy()
+    _marks(other, right[1], pcutoff)
+    cv2.putText(other, "right", (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 2)
+    return np.hstack([out, other])
 
 
 def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | None = None,
@@ -155,7 +180,8 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
         video = None
         if overlay_video is not None:  # written whole or not at all, as the log
             tmp = stack.enter_context(atomic_path(overlay_video))
-            video = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"MJPG"), video_fps, rig.size)
+            video = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"MJPG"), video_fps,
+                                    (2 * rig.size[0], rig.size[1]))  # both views side by side  # fmt: skip
             stack.callback(video.release)
             if not video.isOpened():
                 raise ImageError(f"{overlay_video}: cannot write a video there")
@@ -183,7 +209,7 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                 counts["estimates"] += 1
                 counts[est.status] = counts.get(est.status, 0) + 1
             if overlay is not None or video is not None:
-                drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff)
+                drawn = draw_overlay(frame.left, left, est, tracker.config.noise.pcutoff, (frame.right, right))
                 if overlay is not None:
                     atomic_image(overlay / f"{j:06d}.png", drawn)
                 if video is not None:

@@ -17,7 +17,8 @@ from f2f_track.keypoints import KEYPOINTS
 
 __all__ = ["replay_figures", "servo_figures"]
 
-_COLOURS = {"tracker": "tab:blue", "tracker (batch)": "tab:cyan", "kalman": "tab:orange", "per-frame": "tab:red"}
+_COLOURS = {"tracker": "tab:blue", "tracker (batch)": "tab:purple", "kalman": "tab:orange", "per-frame": "tab:red"}
+_STYLES = {"tracker (batch)": ":"}  # the batch solution dotted, so the causal tracker under it shows
 _STATUS_COLOURS = {"initializing": "tab:gray", "tracking": "tab:green", "coasting": "gold", "lost": "tab:red",
                    "none": "lightgray"}  # fmt: skip
 _SKELETON = [(0, 1), (2, 1), (1, 3), (2, 4), (3, 5), (4, 5)]  # nose-neck, shoulders-neck, shoulders-hips, hips
@@ -63,12 +64,14 @@ def _setpoints(report, log, rig, path: Path, n_panels: int = 4) -> Path:
         for name, m in report.metrics.items():
             est = m.estimates[j] if m.estimates else None
             if est is not None:
-                _draw_body(ax, est.setpoint_px, "--", _COLOURS.get(name, "tab:purple"), f"{name} s*")
+                _draw_body(ax, est.setpoint_px, _STYLES.get(name, "--"), _COLOURS.get(name, "tab:gray"), f"{name} s*")
         seen = ~np.isnan(log.left[j, :, 0])
         ax.plot(log.left[j, seen, 0], log.left[j, seen, 1], "x", color="tab:green", ms=5, label="detections (left)")
         ax.set_xlim(0, w)
         ax.set_ylim(h, 0)
         ax.set_aspect("equal")
+        ax.set_xlabel("u (px)", fontsize=8)
+        ax.set_ylabel("v (px)", fontsize=8)
         ax.set_title(f"t = {log.t_s[j]:.1f} s", fontsize=9)
     axes[0][0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"setpoints in the left image (px), standoff {report.standoff_m} m; keypoints {', '.join(KEYPOINTS)}",
@@ -76,13 +79,38 @@ def _setpoints(report, log, rig, path: Path, n_panels: int = 4) -> Path:
     return _save(plt, fig, path)
 
 
-def _error(report, path: Path) -> Path:
+def _missing_spans(log, pcutoff: float = 0.05) -> list[tuple[float, float]]:
+    """Time spans where either view reports fewer than all six keypoints (occlusions, dropouts)."""
+    seen = lambda d: (np.nan_to_num(d[:, :, 2], nan=0.0) >= pcutoff).all(axis=1)  # noqa: E731
+    short = ~(seen(log.left) & seen(log.right))
+    dt = float(np.median(np.diff(log.t_s))) if len(log) > 1 else 0.1
+    spans, start = [], None
+    for j, flag in enumerate(short):
+        if flag and start is None:
+            start = log.t_s[j]
+        if not flag and start is not None:
+            spans.append((start, log.t_s[j]))
+            start = None
+    if start is not None:
+        spans.append((start, log.t_s[-1] + dt))
+    return spans
+
+
+def _error(report, log, path: Path) -> Path:
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 3.5))
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    for n, (a, b) in enumerate(_missing_spans(log)):
+        ax.axvspan(a, b, color="0.9", lw=0, label="a keypoint not detected" if n == 0 else None)
+    causal = report.metrics.get("tracker")
     for name, m in report.metrics.items():
-        ax.semilogy(m.t_s, m.setpoint_err_px, lw=1, color=_COLOURS.get(name), label=name)
+        e = m.setpoint_err_px.copy()
+        if name == "tracker (batch)" and causal is not None:  # only where the causal tracker had an estimate
+            e[causal.status == "none"] = np.nan
+        # markers: an isolated estimate between gaps has no line to draw
+        ax.semilogy(m.t_s, e, _STYLES.get(name, "-"), lw=1, marker=".", ms=3, color=_COLOURS.get(name), label=name)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"summed setpoint error vs {report.against} (px)")
+    ax.set_ylabel("summed setpoint error (px)")
+    ax.set_title(f"against the {report.against}", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return _save(plt, fig, path)
@@ -119,7 +147,7 @@ def replay_figures(report, log, rig, out_dir, error: bool = True) -> list[Path]:
     out = Path(out_dir)
     paths = [_setpoints(report, log, rig, out / "setpoints.png")]
     if error:
-        paths.append(_error(report, out / "error.png"))
+        paths.append(_error(report, log, out / "error.png"))
     return paths + [_status(report, out / "status.png")]
 
 

@@ -247,3 +247,29 @@ def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig
     with pytest.raises(SystemExit):
         main(["import-dlc", "--help"])
     assert "default: none: the log carries no rig" in " ".join(capsys.readouterr().out.split())
+
+
+def test_progress_ends_at_the_total_and_writes_whole_lines_when_redirected():
+    import io
+
+    from f2f_track.cli import _Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    log = io.StringIO()  # redirected: no carriage returns, one line per label, at its end
+    bar = _Progress(stream=log)
+    for j in range(0, 148, 30):
+        bar("rendered", j, 148)
+    bar("tracked", 0)
+    bar("tracked", 50)
+    bar.end(77)
+    assert log.getvalue().splitlines() == ["  rendered   [##############################] 148/148 frames",
+                                           "  tracked    77 frames"]  # fmt: skip
+    tty = Tty()
+    bar = _Progress(stream=tty)
+    for j in range(0, 148, 30):
+        bar("rendered", j, 148)
+    bar.end()
+    assert tty.getvalue().count("\r") == 6 and tty.getvalue().endswith("148/148 frames\n")

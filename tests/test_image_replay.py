@@ -77,6 +77,13 @@ def test_folders_detect_track_and_log(folders, bright_spot_detector, paper_rig, 
         assert np.abs(log.right[j, :, :2] - (centre - [40, 0])).max() <= 8.0
     assert log.images[0] == (str(folders / "left" / "0000.png"), str(folders / "right" / "0000.png"))
     assert len(list((tmp_path / "overlay").glob("*.png"))) == N_FRAMES
+    drawn = cv2.imread(str(tmp_path / "overlay" / "000003.png"))
+    assert drawn.shape == (480, 1280, 3)  # both views side by side
+    centre = _frames()[3][1]
+    for x0 in (0, 640 - 40):  # each view's detections marked (green crosses) in its own half
+        u, v = int(x0 + centre[0]), int(centre[1])
+        patch = drawn[v - 8 : v + 9, u - 8 : u + 9]
+        assert ((patch[..., 1] == 255) & (patch[..., 0] == 0) & (patch[..., 2] == 0)).any()
 
 
 def test_videos_pair_frame_by_frame(folders, bright_spot_detector, paper_rig, tmp_path):
