@@ -127,6 +127,10 @@ def _replay_one(log, rig, args, out_dir) -> None:
 def _check_replay_outputs(args, out_dir, inputs) -> None:
     from f2f_track.replay import output_names
 
+    if out_dir is not None and not getattr(args, "no_plots", False):
+        from f2f_track.plots import require
+
+        require()
     if out_dir is not None:
         check_output_folder(out_dir, output_names(args.methods, not getattr(args, "no_plots", False)), inputs,
                             args.force)  # fmt: skip
@@ -488,6 +492,9 @@ def _servo(args) -> None:
     from f2f_track.sim.servo import run_servo, summarize_servo
 
     if args.out is not None:
+        from f2f_track.plots import require
+
+        require()
         check_output_folder(args.out, ["servo.json", "trajectory.png", "servo_errors.png", "servo_status.png"],
                             [*(args.rig or ()), args.model], args.force)  # fmt: skip
     rig = _load_rig(args.rig)

@@ -7,7 +7,7 @@ line and exit code 1; anything else keeps its traceback.
 from __future__ import annotations
 
 __all__ = ["F2FError", "CalibrationError", "KeypointError", "GeometryError", "LogFormatError", "DetectorError",
-           "ImageError", "MotionCaptureError", "OutputError"]  # fmt: skip
+           "ImageError", "MotionCaptureError", "OutputError", "DependencyError"]  # fmt: skip
 
 
 class F2FError(Exception):
@@ -64,3 +64,8 @@ class MotionCaptureError(F2FError, ValueError):
 class OutputError(F2FError):
     """An output cannot be written as asked: it exists (and ``--force`` was not given), it is a
     symlink, a folder, or one of the inputs; the message names the path."""
+
+
+class DependencyError(F2FError, ImportError):
+    """An optional dependency a feature needs is not installed; the message says which extra
+    installs it."""

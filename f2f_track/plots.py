@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.errors import DependencyError
 from f2f_track.io.outputs import atomic_path
 from f2f_track.keypoints import KEYPOINTS
 
@@ -24,7 +25,18 @@ _STATUS_COLOURS = {"initializing": "tab:gray", "tracking": "tab:green", "coastin
 _SKELETON = [(0, 1), (2, 1), (1, 3), (2, 4), (3, 5), (4, 5)]  # nose-neck, shoulders-neck, shoulders-hips, hips
 
 
+def require() -> None:
+    """Raise :class:`~f2f_track.errors.DependencyError` unless matplotlib is installed (checked
+    before a run that ends in figures, not after it)."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        raise DependencyError("the figures need matplotlib: pip install 'f2f_track[plots]', or ask for no plots "
+                              "(--no-plots)")  # fmt: skip
+
+
 def _pyplot():
+    require()
     import matplotlib
 
     matplotlib.use("Agg")

@@ -273,3 +273,16 @@ def test_progress_ends_at_the_total_and_writes_whole_lines_when_redirected():
         bar("rendered", j, 148)
     bar.end()
     assert tty.getvalue().count("\r") == 6 and tty.getvalue().endswith("148/148 frames\n")
+
+
+def test_without_matplotlib_the_figures_are_refused_before_the_run_and_no_plots_works(sim_log, tmp_path, capsys,
+                                                                                      monkeypatch):  # fmt: skip
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "matplotlib" else real(name, *a))
+    out = tmp_path / "out"
+    assert main(["replay", str(sim_log), "--out", str(out), "--method", "tracker"]) == 1
+    assert "pip install 'f2f_track[plots]'" in capsys.readouterr().err and not out.exists()
+    assert main(["replay", str(sim_log), "--out", str(out), "--method", "tracker", "--no-plots"]) in (0, None)
+    assert (out / "metrics.json").is_file() and not (out / "error.png").exists()
