@@ -237,34 +237,57 @@ def _track(args) -> None:
     check_output_folder(args.out, ["log.jsonl", "tracker.tum"], [args.left, args.right, args.bag, args.model],
                         args.force)  # fmt: skip
     check_outputs([args.overlay_video], [args.left, args.right, args.bag], args.force)
-    rig = _load_rig(args.rig)
-    detector = KeypointDetector.load(args.model)
+    if args.out_bag is not None:
+        if args.bag is None:
+            raise ImageError("--out-bag needs --bag")
+        check_outputs([args.out_bag], [args.bag], args.force)
     if args.bag is not None:
-        from f2f_track.io.bag import BagPairs
+        from f2f_track.io.bag import BagPairs, info_topic, rig_from_bag
 
         if not (args.left_topic and args.right_topic):
             raise ImageError("--bag needs --left-topic and --right-topic")
         frames = BagPairs(args.bag, args.left_topic, args.right_topic)
+        if args.rig is None:
+            infos = args.info_topics or (info_topic(args.left_topic), info_topic(args.right_topic))
+            rig = rig_from_bag(args.bag, *infos)
+        else:
+            rig = _load_rig(args.rig)
     elif args.left is None or args.right is None:
         raise ImageError("give --left and --right (image folders or videos), or --bag")
-    elif args.left.is_dir():
-        frames = folder_pairs(args.left, args.right, args.rate_hz)
     else:
-        frames = video_pairs(args.left, args.right, args.rate_hz)
+        rig = _load_rig(args.rig)
+        frames = folder_pairs(args.left, args.right, args.rate_hz) if args.left.is_dir() else \
+            video_pairs(args.left, args.right, args.rate_hz)  # fmt: skip
+    detector = KeypointDetector.load(args.model)
     args.out.mkdir(parents=True, exist_ok=True)
     log_path = args.out / "log.jsonl"
+    result_bag = None
+    if args.out_bag is not None:
+        from f2f_track.io.bag import ResultBag
+        from f2f_track.ros import RosFrames
 
+        cam2vehicle = np.eye(4) if args.cam2vehicle is None else np.reshape(args.cam2vehicle, (4, 4))
+        result_bag = ResultBag(args.out_bag, RosFrames(cam2vehicle=cam2vehicle))
     bar = _Progress()
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
-    counts = track_images(frames, rig, detector, log_path, tracker, args.out / "overlays" if args.overlays else None,
-                          lambda done: bar("tracked", done), args.overlay_video, args.rate_hz,
-                          args.out / "tracker.tum")  # fmt: skip
+    try:
+        overlays = args.out / "overlays" if args.overlays else None
+        counts = track_images(frames, rig, detector, log_path, tracker, overlays, lambda done: bar("tracked", done),
+                              args.overlay_video, args.rate_hz, args.out / "tracker.tum", result_bag)  # fmt: skip
+    except BaseException:
+        if result_bag is not None:
+            result_bag.abort()
+        raise
+    if result_bag is not None:
+        result_bag.close()
     bar.end(counts["frames"])
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
           f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
           f"{unpaired} unpaired images skipped; log {log_path} (detections, estimates, IBVS twist), "
           f"{args.out / 'tracker.tum'}")  # fmt: skip
+    if result_bag is not None:
+        print(f"wrote {args.out_bag} (rosbag2, MCAP): " + ", ".join(f"{k} {v}" for k, v in result_bag.counts.items()))
 
 
 def _demo_images(args) -> None:
@@ -829,7 +852,16 @@ def _parser_track(sub) -> None:
     tr.add_argument("--bag", type=Path, help="a ROS 1 .bag or a rosbag2 folder (sqlite3 or MCAP)")
     tr.add_argument("--left-topic", help="left image topic in --bag")
     tr.add_argument("--right-topic", help="right image topic in --bag")
-    _add_rig(tr)
+    tr.add_argument("--info-topics", nargs=2, metavar=("LEFT", "RIGHT"),
+                    help="with --bag: the camera_info topics the rig is read from when --rig is not given "
+                         "(default: camera_info beside each image topic)")  # fmt: skip
+    tr.add_argument("--out-bag", type=Path,
+                    help="with --bag: write the results as a rosbag2 (MCAP) folder of standard messages (diver "
+                         "pose with covariance, camera and vehicle twist, tf, markers, diagnostics)")  # fmt: skip
+    tr.add_argument("--cam2vehicle", type=_finite, nargs=16, metavar="M",
+                    help="with --out-bag: the camera-to-vehicle transform, 16 numbers row-major "
+                         "(default: identity)")  # fmt: skip
+    _add_rig(tr, default="calib/paper_640x480.yaml; with --bag, the bag's camera_info")
     tr.add_argument("--model", type=Path, default=DEFAULT_MODEL,
                     help="keypoint model: an .onnx with its card beside it, or a .card.yaml (default: BlazePose, "
                          "for real images)")  # fmt: skip

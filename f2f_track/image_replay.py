@@ -155,10 +155,11 @@ def draw_overlay(image: np.ndarray, detections: np.ndarray, estimate: Estimate |
 
 def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | None = None,
                  overlay_dir=None, progress: Callable[[int], None] | None = None, overlay_video=None,
-                 video_fps: float = 15.0, tum_path=None) -> dict:  # fmt: skip
+                 video_fps: float = 15.0, tum_path=None, result_bag=None) -> dict:  # fmt: skip
     """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`):
     the detections and the tracker's estimate with its IBVS step (the log's ``estimate``,
-    docs/log_format.md); ``tum_path``: also the estimated ``body2cam`` as a TUM trajectory.
+    docs/log_format.md); ``tum_path``: also the estimated ``body2cam`` as a TUM trajectory;
+    ``result_bag`` (a :class:`~f2f_track.io.bag.ResultBag`): also as ROS 2 messages.
 
     Overlays (:func:`draw_overlay`) go to ``overlay_dir`` as PNGs and/or to ``overlay_video``
     (Motion-JPEG AVI at ``video_fps``). Returns counts: ``frames``, ``estimates`` and the
@@ -201,6 +202,9 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                 except ValueError:  # a keypoint at or behind the camera: no IBVS step this frame
                     command = None
             log.write(frame.t_s, left, right, images=frame.source, estimate=est, command=command, with_estimate=True)
+            if result_bag is not None:
+                result_bag.write(int(round(frame.t_s * 1e9)), est if est is not None and est.status != "lost" else None,
+                                 command)  # fmt: skip
             if est is not None and est.status != "lost":
                 poses[j] = est.body2cam
             counts["frames"] += 1

@@ -16,7 +16,7 @@ import numpy as np
 
 from f2f_track.errors import ImageError
 
-__all__ = ["BagPairs"]
+__all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic"]
 
 
 class BagPairs:
@@ -89,3 +89,107 @@ class BagPairs:
                 continue
             source = (f"{self.path}:{self.topics[0]}@{stamp}", f"{self.path}:{self.topics[1]}@{int(best)}")
             yield StereoFrame(stamp / 1e9, left[stamp], right[int(best)], source)
+
+
+def _open(path: Path):
+    try:
+        from rosbags.highlevel import AnyReader
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError:
+        raise ImageError("reading bags needs the rosbags package: pip install 'f2f_track[bags]'") from None
+    try:
+        reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader.open()
+    except Exception as exc:  # rosbags raises several reader errors for a bad bag
+        raise ImageError(f"{path}: cannot open as a ROS bag ({exc})") from None
+    return reader
+
+
+def info_topic(image_topic: str) -> str:
+    """The camera_info topic beside an image topic: ``/stereo/left/image_raw`` ->
+    ``/stereo/left/camera_info`` (image_transport's convention)."""
+    return image_topic.rsplit("/", 1)[0] + "/camera_info"
+
+
+def rig_from_bag(path, left_info: str, right_info: str):
+    """The rig of the first ``sensor_msgs/CameraInfo`` on each of the two topics
+    (:func:`f2f_track.ros.rig_from_camera_info`). Raises ImageError for a missing topic,
+    CalibrationError for an unusable calibration (naming the bag and topic)."""
+    from f2f_track.ros import rig_from_camera_info
+
+    path = Path(path)
+    reader = _open(path)
+    try:
+        msgs = []
+        for topic in (left_info, right_info):
+            conns = [c for c in reader.connections if c.topic == topic]
+            if not conns:
+                have = sorted({c.topic for c in reader.connections})
+                raise ImageError(f"{path}: no camera_info topic {topic!r} (topics: {', '.join(have)}); give --rig")
+            if not conns[0].msgtype.endswith("/CameraInfo"):
+                raise ImageError(f"{path}: {topic} carries {conns[0].msgtype}, not sensor_msgs/CameraInfo")
+            conn, _, raw = next(iter(reader.messages(connections=conns)))
+            msgs.append(reader.deserialize(raw, conn.msgtype))
+    finally:
+        reader.close()
+    return rig_from_camera_info(msgs[0], msgs[1], f"{path}:{left_info} + {right_info}")
+
+
+class ResultBag:
+    """The tracker's results as a rosbag2 (MCAP) folder, written whole or not at all: into a
+    hidden folder beside ``path``, renamed onto it by :meth:`close` (an exception drops it).
+    Topics under ``namespace`` (see :data:`f2f_track.ros.TOPICS`; ``/tf`` as is)."""
+
+    def __init__(self, path, frames=None, namespace: str = "/f2f_track"):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        from f2f_track.io.outputs import _refuse_link
+        from f2f_track.ros import TOPICS, RosFrames, typestore
+
+        self.path = Path(path)
+        _refuse_link(self.path)
+        self.ts, self.frames = typestore(), frames or RosFrames()
+        self._tmp = self.path.with_name(f".{self.path.name}.partial")
+        if self._tmp.exists():
+            import shutil
+
+            shutil.rmtree(self._tmp)
+        self._writer = Writer(self._tmp, version=8, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._conns = {name: self._writer.add_connection(name if name.startswith("/") else f"{namespace}/{name}",
+                                                          msgtype, typestore=self.ts)
+                       for name, msgtype in TOPICS.items()}  # fmt: skip
+        self.counts = dict.fromkeys(TOPICS, 0)
+
+    def write(self, t_ns: int, estimate, command) -> None:
+        from f2f_track.ros import result_messages
+
+        for name, msg in result_messages(self.ts, t_ns, estimate, command, self.frames).items():
+            self._writer.write(self._conns[name], int(t_ns), self.ts.serialize_cdr(msg, msg.__msgtype__))
+            self.counts[name] += 1
+
+    def close(self) -> None:
+        import os
+        import shutil
+
+        self._writer.close()
+        if self.path.exists():
+            shutil.rmtree(self.path)
+        os.replace(self._tmp, self.path)
+
+    def abort(self) -> None:
+        import shutil
+
+        try:
+            self._writer.close()
+        finally:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()

@@ -1,0 +1,133 @@
+"""ROS 2 without ROS: the rig from a bag's camera_info, results written as a rosbag2 (MCAP) of
+standard messages, read back with rosbags' types and compared with the JSON log."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags")
+
+from f2f_track.io.log import read_log  # noqa: E402
+from f2f_track.ros import ros_pose_covariance, typestore  # noqa: E402
+
+N_FRAMES = 30
+
+
+def _camera_info(ts, rig, view: str, header):
+    cam = rig.left if view == "left" else rig.right
+    rect = rig.rectification
+    R, P = (rect.R1, rect.P1) if view == "left" else (rect.R2, rect.P2)
+    CameraInfo, ROI = ts.types["sensor_msgs/msg/CameraInfo"], ts.types["sensor_msgs/msg/RegionOfInterest"]
+    return CameraInfo(header=header, height=cam.size[1], width=cam.size[0], distortion_model="plumb_bob",
+                      d=np.asarray(cam.D[:5], dtype=np.float64), k=cam.K.ravel(), r=np.asarray(R).ravel(),
+                      p=np.asarray(P).ravel(), binning_x=0, binning_y=0,
+                      roi=ROI(x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def dive_bag(tmp_path_factory, paper_rig):
+    """A rendered hovering dive as a rosbag2 (MCAP): images and camera_info of both cameras."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+    from f2f_track.sim.scenes import scenario_frames
+
+    ts = typestore()
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=N_FRAMES / 15.0)
+    sc = make_scenario(spec, paper_rig, DetectorModel(), seed=3)
+    path = tmp_path_factory.mktemp("bags") / "dive"
+    Image, Header, Time = (ts.types[n] for n in ("sensor_msgs/msg/Image", "std_msgs/msg/Header",
+                                                 "builtin_interfaces/msg/Time"))  # fmt: skip
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {(v, k): w.add_connection(f"/stereo/{v}/{k}", t, typestore=ts) for v in ("left", "right")
+                 for k, t in (("image_raw", Image.__msgtype__), ("camera_info", "sensor_msgs/msg/CameraInfo"))}  # fmt: skip
+        for frame in scenario_frames(sc, seed=3):
+            t_ns = 1_700_000_000_000_000_000 + int(round(frame.t_s * 1e9))
+            head = Header(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id="camera_left_optical")
+            for view, img in (("left", frame.left), ("right", frame.right)):
+                msg = Image(header=head, height=img.shape[0], width=img.shape[1], encoding="bgr8", is_bigendian=0,
+                            step=img.shape[1] * 3, data=img.reshape(-1))  # fmt: skip
+                w.write(conns[(view, "image_raw")], t_ns, ts.serialize_cdr(msg, Image.__msgtype__))
+                info = _camera_info(ts, paper_rig, view, head)
+                w.write(conns[(view, "camera_info")], t_ns, ts.serialize_cdr(info, "sensor_msgs/msg/CameraInfo"))
+    return path
+
+
+def test_the_rig_comes_from_the_bags_camera_info(dive_bag, paper_rig):
+    from f2f_track.io.bag import rig_from_bag
+
+    rig = rig_from_bag(dive_bag, "/stereo/left/camera_info", "/stereo/right/camera_info")
+    np.testing.assert_allclose(rig.left.K, paper_rig.left.K)
+    np.testing.assert_allclose(rig.R, paper_rig.R, atol=1e-9)
+    np.testing.assert_allclose(rig.T, paper_rig.T, atol=1e-9)
+
+
+def test_track_bag_writes_standard_messages_equal_to_the_json(dive_bag, tmp_path, capsys):
+    from rosbags.highlevel import AnyReader
+
+    from f2f_track.cli import main
+    from f2f_track.detect import RENDER_MODEL
+
+    out, bag = tmp_path / "out", tmp_path / "results"
+    argv = ["track", "--bag", str(dive_bag), "--left-topic", "/stereo/left/image_raw", "--right-topic",
+            "/stereo/right/image_raw", "--model", str(RENDER_MODEL), "--out", str(out), "--out-bag", str(bag),
+            "--sigma-px", "4"]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    log = read_log(out / "log.jsonl")
+    ests = {int(round(t * 1e9)): (e, c) for t, e, c in zip(log.t_s, log.estimates, log.commands, strict=True)}
+    n_est = sum(e is not None and e.status != "lost" for e, _ in ests.values())
+    assert n_est >= N_FRAMES // 2
+    ts = typestore()
+    got: dict[str, list] = {}
+    with AnyReader([bag], default_typestore=ts) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        for conn, t_ns, raw in reader.messages():
+            got.setdefault(conn.topic, []).append((t_ns, reader.deserialize(raw, conn.msgtype)))
+    assert types["/f2f_track/diver_pose"] == "geometry_msgs/msg/PoseWithCovarianceStamped"
+    assert types["/f2f_track/camera_twist"] == types["/f2f_track/vehicle_twist"] == "geometry_msgs/msg/TwistStamped"
+    assert types["/tf"] == "tf2_msgs/msg/TFMessage" and types["/f2f_track/status"] == "diagnostic_msgs/msg/DiagnosticArray"
+    assert types["/f2f_track/keypoints"] == "visualization_msgs/msg/MarkerArray"
+    assert len(got["/f2f_track/status"]) == len(log) and len(got["/f2f_track/diver_pose"]) == n_est
+    assert len(got["/tf"]) == n_est and len(got["/f2f_track/keypoints"]) == n_est
+    for t_ns, msg in got["/f2f_track/diver_pose"]:
+        est, cmd = ests[t_ns]
+        p = msg.pose.pose.position
+        np.testing.assert_allclose([p.x, p.y, p.z], est.body2cam[:3, 3], atol=1e-8)
+        q = msg.pose.pose.orientation
+        import gtsam
+
+        R = gtsam.Rot3.Quaternion(q.w, q.x, q.y, q.z).matrix()
+        np.testing.assert_allclose(R, est.body2cam[:3, :3], atol=1e-6)
+        np.testing.assert_allclose(msg.pose.covariance.reshape(6, 6), ros_pose_covariance(est.body2cam, est.covariance),
+                                   rtol=1e-6, atol=1e-15)  # fmt: skip
+        assert msg.header.frame_id == "camera_left_optical"
+    for t_ns, msg in got["/f2f_track/camera_twist"]:
+        _, cmd = ests[t_ns]
+        tw = msg.twist
+        np.testing.assert_allclose([tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z],
+                                   cmd.twist, atol=1e-8)  # fmt: skip
+    levels = {m.status[0].message: m.status[0].level for _, m in got["/f2f_track/status"]}
+    assert levels.get("tracking") == 0 and levels.get("no estimate", 3) == 3
+    assert "diver_pose" in capsys.readouterr().out
+
+
+def test_the_ros_covariance_is_translation_first_about_the_parent_axes():
+    import gtsam
+
+    rng = np.random.default_rng(5)
+    T = gtsam.Pose3(gtsam.Rot3.Expmap(rng.normal(size=3)), gtsam.Point3(*rng.normal(size=3)))
+    C = np.diag([0.01, 0.02, 0.03, 0.1, 0.2, 0.3]) ** 2  # rotation first, body axes
+    samples = rng.multivariate_normal(np.zeros(6), C, size=20000) * 1e-2  # small: first order
+    C = C * 1e-4
+    deltas = []
+    for xi in samples:
+        P = T.compose(gtsam.Pose3.Expmap(xi))
+        dp = P.translation() - T.translation()
+        dth = gtsam.Rot3.Logmap(P.rotation().compose(T.rotation().inverse()))  # fixed (parent) axes
+        deltas.append(np.r_[dp, dth])
+    emp = np.cov(np.array(deltas).T)
+    np.testing.assert_allclose(ros_pose_covariance(T.matrix(), C), emp, rtol=0.05, atol=2e-8)  # sampling noise
