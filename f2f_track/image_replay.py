@@ -32,12 +32,15 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".pp
 
 @dataclass(frozen=True)
 class StereoFrame:
-    """One stereo frame: time (s), both images (H, W, 3) uint8 BGR, where they came from."""
+    """One stereo frame: time (s), both images (H, W, 3) uint8 BGR, where they came from, and the
+    exact stamp in nanoseconds where there is one (a bag's: a float of seconds since 1970 keeps
+    only a quarter of a microsecond)."""
 
     t_s: float
     left: np.ndarray
     right: np.ndarray
     source: tuple[str, str]
+    stamp_ns: int | None = None
 
 
 #: How JPEG and PNG files begin and end; OpenCV decodes a truncated file silently (the rest grey).
@@ -203,8 +206,8 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                     command = None
             log.write(frame.t_s, left, right, images=frame.source, estimate=est, command=command, with_estimate=True)
             if result_bag is not None:
-                result_bag.write(int(round(frame.t_s * 1e9)), est if est is not None and est.status != "lost" else None,
-                                 command)  # fmt: skip
+                t_ns = frame.stamp_ns if frame.stamp_ns is not None else int(round(frame.t_s * 1e9))
+                result_bag.write(t_ns, est if est is not None and est.status != "lost" else None, command)
             if est is not None and est.status != "lost":
                 poses[j] = est.body2cam
             counts["frames"] += 1

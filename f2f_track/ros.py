@@ -36,7 +36,7 @@ from f2f_track.errors import CalibrationError
 from f2f_track.rig import StereoRig
 
 __all__ = ["RosFrames", "rig_from_camera_info", "ros_pose_covariance", "result_messages", "TOPICS",
-           "camera_motion_from_odometry", "typestore", "stamp_ns"]  # fmt: skip
+           "camera_motion_from_odometry", "typestore", "stamp_ns", "NodeCore", "RclpyTypes"]  # fmt: skip
 
 _FROM_ROS = {"plumb_bob": "radtan", "rational_polynomial": "radtan", "equidistant": "equidistant"}
 #: output topic -> message type
@@ -239,3 +239,82 @@ def camera_motion_from_odometry(prev, now, cam2vehicle: np.ndarray):
     tw = np.asarray(now.twist.covariance, dtype=np.float64).reshape(6, 6) * dt**2  # (v, w) order in ROS
     cov = np.block([[tw[3:, 3:], tw[3:, :3]], [tw[:3, 3:], tw[:3, :3]]]) + np.eye(6) * 1e-8
     return D, cov
+
+
+class RclpyTypes:
+    """The message classes of an rclpy install by their type names (``pkg/msg/Name``), looked up
+    as rosbags' typestore's ``types`` are, so :func:`result_messages` builds rclpy messages too."""
+
+    class _Lookup(dict):
+        def __missing__(self, name: str):
+            import importlib
+
+            pkg, _, cls = name.split("/")
+            value = getattr(importlib.import_module(f"{pkg}.msg"), cls)
+            self[name] = value
+            return value
+
+    def __init__(self):
+        self.types = self._Lookup()
+
+
+class NodeCore:
+    """The per-frame work of the ROS 2 node, without rclpy: both images and their camera_info in,
+    the result messages out (:func:`result_messages`). The rig is built from the first pair of
+    camera_info (and again if they change); ``cam2vehicle`` maps camera into vehicle coordinates;
+    an odometry message of the vehicle per frame, if given, becomes the tracker's
+    ``camera_motion``.
+
+    Parameters
+    ----------
+    detector : object with ``stereo(left, right)``
+        A :class:`~f2f_track.detect.KeypointDetector` (or BlazePose).
+    types : object with ``types``
+        Message classes: rosbags' typestore, or :class:`RclpyTypes` in the node.
+    tracker_config : dict
+        Keyword overrides of :class:`~f2f_track.TrackerConfig` (``standoff_m``, ``sigma_px``, ...).
+    """
+
+    def __init__(self, detector, types, frames: RosFrames = RosFrames(), **tracker_config):
+        self.detector, self.types, self.frames = detector, types, frames
+        self.tracker_config = tracker_config
+        self.tracker = None
+        self.rig = None
+        self._info_key = None
+        self._odom = None
+        self.stats = {"frames": 0, "estimates": 0, "camera_motion": 0}
+
+    def _ensure_rig(self, left_info, right_info) -> None:
+        from f2f_track.tracker import Tracker
+
+        key = (tuple(np.asarray(left_info.k).ravel()), tuple(np.asarray(right_info.p).ravel()),
+               tuple(np.asarray(left_info.d).ravel()), int(left_info.width), int(left_info.height))  # fmt: skip
+        if key != self._info_key:
+            self.rig = rig_from_camera_info(left_info, right_info)
+            self.tracker = Tracker(self.rig, **self.tracker_config)
+            self._info_key = key
+
+    def process(self, t_ns: int, left_image: np.ndarray, right_image: np.ndarray, left_info, right_info,
+                odometry=None) -> dict:  # fmt: skip
+        """One synchronised stereo frame: BGR images (H, W, 3) uint8 and their camera_info.
+        Returns ``{topic: message}`` (see :data:`TOPICS`)."""
+        self._ensure_rig(left_info, right_info)
+        motion = None
+        if odometry is not None:
+            if self._odom is not None:
+                motion = camera_motion_from_odometry(self._odom, odometry, self.frames.cam2vehicle)
+                self.stats["camera_motion"] += 1
+            self._odom = odometry
+        left, right = self.detector.stereo(left_image, right_image)
+        est = self.tracker.update(t_ns / 1e9, left, right, camera_motion=motion)
+        self.stats["frames"] += 1
+        command = None
+        if est is not None and est.status != "lost":
+            self.stats["estimates"] += 1
+            try:
+                command = self.tracker.ibvs(est)
+            except ValueError:  # a keypoint at or behind the camera: no IBVS step this frame
+                command = None
+        else:
+            est = None
+        return result_messages(self.types, t_ns, est, command, self.frames)

@@ -78,8 +78,16 @@ def test_track_bag_writes_standard_messages_equal_to_the_json(dive_bag, tmp_path
             "--sigma-px", "4"]  # fmt: skip
     assert main(argv) == 0, capsys.readouterr().err
     log = read_log(out / "log.jsonl")
-    ests = {int(round(t * 1e9)): (e, c) for t, e, c in zip(log.t_s, log.estimates, log.commands, strict=True)}
-    n_est = sum(e is not None and e.status != "lost" for e, _ in ests.values())
+    by_t = list(zip(log.t_s, log.estimates, log.commands, strict=True))
+
+    class _Near(dict):  # the log's seconds hold a bag stamp to a quarter of a microsecond
+        def __getitem__(self, t_ns):
+            t, e, c = min(by_t, key=lambda r: abs(r[0] - t_ns / 1e9))
+            assert abs(t - t_ns / 1e9) < 1e-6
+            return e, c
+
+    ests = _Near()
+    n_est = sum(e is not None and e.status != "lost" for e in log.estimates)
     assert n_est >= N_FRAMES // 2
     ts = typestore()
     got: dict[str, list] = {}
@@ -131,3 +139,41 @@ def test_the_ros_covariance_is_translation_first_about_the_parent_axes():
         deltas.append(np.r_[dp, dth])
     emp = np.cov(np.array(deltas).T)
     np.testing.assert_allclose(ros_pose_covariance(T.matrix(), C), emp, rtol=0.05, atol=2e-8)  # sampling noise
+
+
+def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path):
+    """The ROS 2 node's work, fed the bag's messages in order, equals the CLI's output bag."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.image import message_to_cvimage
+
+    from f2f_track.cli import main
+    from f2f_track.detect import RENDER_MODEL, KeypointDetector
+    from f2f_track.ros import NodeCore
+
+    bag = tmp_path / "results"
+    assert main(["track", "--bag", str(dive_bag), "--left-topic", "/stereo/left/image_raw", "--right-topic",
+                 "/stereo/right/image_raw", "--model", str(RENDER_MODEL), "--out", str(tmp_path / "out"),
+                 "--out-bag", str(bag), "--sigma-px", "4"]) == 0  # fmt: skip
+    ts = typestore()
+    core = NodeCore(KeypointDetector.load(RENDER_MODEL), ts, sigma_px=4.0)
+    msgs: dict = {}
+    with AnyReader([dive_bag], default_typestore=ts) as reader:
+        for conn, t_ns, raw in reader.messages():
+            msgs.setdefault(t_ns, {})[conn.topic] = reader.deserialize(raw, conn.msgtype)
+    poses = []
+    for t_ns in sorted(msgs):
+        m = msgs[t_ns]
+        out = core.process(t_ns, message_to_cvimage(m["/stereo/left/image_raw"], "bgr8"),
+                           message_to_cvimage(m["/stereo/right/image_raw"], "bgr8"), m["/stereo/left/camera_info"],
+                           m["/stereo/right/camera_info"])  # fmt: skip
+        if "diver_pose" in out:
+            poses.append((t_ns, out["diver_pose"].pose.pose.position))
+    want = []
+    with AnyReader([bag], default_typestore=ts) as reader:
+        conns = [c for c in reader.connections if c.topic == "/f2f_track/diver_pose"]
+        for conn, t_ns, raw in reader.messages(connections=conns):
+            want.append((t_ns, reader.deserialize(raw, conn.msgtype).pose.pose.position))
+    assert [t for t, _ in poses] == [t for t, _ in want] and len(poses) >= N_FRAMES // 2
+    for (_, a), (_, b) in zip(poses, want, strict=True):
+        assert (a.x, a.y, a.z) == pytest.approx((b.x, b.y, b.z), abs=1e-9)
+    assert core.stats["frames"] == N_FRAMES and core.rig is not None

@@ -88,7 +88,7 @@ class BagPairs:
                 self.unpaired += 1
                 continue
             source = (f"{self.path}:{self.topics[0]}@{stamp}", f"{self.path}:{self.topics[1]}@{int(best)}")
-            yield StereoFrame(stamp / 1e9, left[stamp], right[int(best)], source)
+            yield StereoFrame(stamp / 1e9, left[stamp], right[int(best)], source, int(stamp))
 
 
 def _open(path: Path):
