@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from f2f_track.errors import ImageError
+from f2f_track.io.outputs import CommitOnSuccess
 
 __all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic"]
 
@@ -135,7 +136,7 @@ def rig_from_bag(path, left_info: str, right_info: str):
     return rig_from_camera_info(msgs[0], msgs[1], f"{path}:{left_info} + {right_info}")
 
 
-class ResultBag:
+class ResultBag(CommitOnSuccess):
     """The tracker's results as a rosbag2 (MCAP) folder, written whole or not at all: into a
     hidden folder beside ``path``, renamed onto it by :meth:`close` (an exception drops it).
     Topics under ``namespace`` (see :data:`f2f_track.ros.TOPICS`; ``/tf`` as is)."""
@@ -184,12 +185,3 @@ class ResultBag:
             self._writer.close()
         finally:
             shutil.rmtree(self._tmp, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()

@@ -104,11 +104,7 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
         increase; a multi-animal file without ``individual``. The message names the file and line.
     """
     path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise LogFormatError(f"{path}: cannot read ({exc})") from None
+    rows = csv_rows(path)
     order = ["scorer", "bodyparts", "coords"]
     if len(rows) > 1 and rows[1][:1] == ["individuals"]:
         order.insert(1, "individuals")
@@ -160,6 +156,15 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
         raise LogFormatError(f"{path}: some rows are indexed by image path and some by frame")
     return DLCTable(str(path), header["scorer"][1] if len(header["scorer"]) > 1 else "", names,
                     np.array(frames), np.array(data), tuple(images) or None)  # fmt: skip
+
+
+def csv_rows(path: Path) -> list[list[str]]:
+    """All rows of a CSV file; LogFormatError naming the file if it cannot be read."""
+    try:
+        with Path(path).open(newline="", encoding="utf-8") as f:
+            return list(csv.reader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise LogFormatError(f"{path}: cannot read ({exc})") from None
 
 
 def _is_number(cell: str) -> bool:

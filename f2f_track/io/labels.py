@@ -194,18 +194,14 @@ def read_dlc_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] |
         A header without ``scorer``/``bodyparts``/``coords``, columns that are not ``x, y``
         pairs, a row of another length, a non-number; the message names the file and line.
     """
-    import csv
+    from f2f_track.io.deeplabcut import csv_rows
 
     path = Path(path)
     if images_dir is None:
         parts = path.resolve().parts
         images_dir = Path(*parts[: parts.index("labeled-data")]) if "labeled-data" in parts else path.parent
     images_dir = Path(images_dir)
-    try:
-        with path.open(newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise LogFormatError(f"{path}: cannot read ({exc})") from None
+    rows = csv_rows(path)
     header = {}
     while len(header) < len(rows) and rows[len(header)] and rows[len(header)][0] in _DLC_HEADER:
         header[rows[len(header)][0]] = rows[len(header)]

@@ -44,7 +44,7 @@ import numpy as np
 
 from f2f_track.camera import Camera, numbers
 from f2f_track.errors import CalibrationError, LogFormatError
-from f2f_track.io.outputs import AtomicTarget
+from f2f_track.io.outputs import AtomicTarget, CommitOnSuccess
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
@@ -144,7 +144,7 @@ def _rows(det: np.ndarray) -> list:
     return [None if np.isnan(r).any() else [round(float(x), PX_DECIMALS) for x in r] for r in det]
 
 
-class LogWriter:
+class LogWriter(CommitOnSuccess):
     """Append frames to a log file as they come (a context manager). The frames go to a hidden
     temporary file beside ``path`` (:func:`f2f_track.io.outputs.atomic_path`), renamed onto
     ``path`` by :meth:`close` (the context's normal end); an exception or :meth:`abort` drops
@@ -223,14 +223,6 @@ class LogWriter:
             target, self._target = self._target, None
             target.discard()
 
-    def __enter__(self) -> LogWriter:
-        return self
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
 
 
 _EST_ARRAYS = {"body2cam": (4, 4), "shape_body": (N_KEYPOINTS, 3), "setpoint_px": (N_KEYPOINTS, 2),

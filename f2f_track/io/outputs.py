@@ -29,9 +29,24 @@ __all__ = [
     "check_outputs",
     "check_output_folder",
     "PARTIAL_MARK",
+    "CommitOnSuccess",
 ]
 
 PARTIAL_MARK = ".partial-"
+
+
+class CommitOnSuccess:
+    """A streaming writer as a context manager: :meth:`close` (commit) when the block ends
+    normally, :meth:`abort` (discard) when it raises. Subclasses define both."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
 
 
 def _refuse_link(path: Path) -> None:
