@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import math
 import sys
@@ -261,7 +262,7 @@ def _track(args) -> None:
     detector = KeypointDetector.load(args.model)
     args.out.mkdir(parents=True, exist_ok=True)
     log_path = args.out / "log.jsonl"
-    result_bag = None
+    result_bag = contextlib.nullcontext()
     if args.out_bag is not None:
         from f2f_track.io.bag import ResultBag
         from f2f_track.ros import RosFrames
@@ -270,23 +271,17 @@ def _track(args) -> None:
         result_bag = ResultBag(args.out_bag, RosFrames(cam2vehicle=cam2vehicle))
     bar = _Progress()
     tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
-    try:
-        overlays = args.out / "overlays" if args.overlays else None
+    overlays = args.out / "overlays" if args.overlays else None
+    with result_bag as bag:  # written whole, or dropped if tracking fails
         counts = track_images(frames, rig, detector, log_path, tracker, overlays, lambda done: bar("tracked", done),
-                              args.overlay_video, args.rate_hz, args.out / "tracker.tum", result_bag)  # fmt: skip
-    except BaseException:
-        if result_bag is not None:
-            result_bag.abort()
-        raise
-    if result_bag is not None:
-        result_bag.close()
+                              args.overlay_video, args.rate_hz, args.out / "tracker.tum", bag)  # fmt: skip
     bar.end(counts["frames"])
     unpaired = getattr(frames, "unpaired", 0)
     print(f"tracked {counts['frames']} stereo frames with {args.model}: {counts['estimates']} estimates "
           f"({', '.join(f'{k} {v}' for k, v in counts.items() if k not in ('frames', 'estimates'))}); "
           f"{unpaired} unpaired images skipped; log {log_path} (detections, estimates, IBVS twist), "
           f"{args.out / 'tracker.tum'}")  # fmt: skip
-    if result_bag is not None:
+    if args.out_bag is not None:
         print(f"wrote {args.out_bag} (rosbag2, MCAP): " + ", ".join(f"{k} {v}" for k, v in result_bag.counts.items()))
 
 

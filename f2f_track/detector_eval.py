@@ -24,7 +24,6 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import ImageError
-from f2f_track.imaging import PREPROCESS  # noqa: F401  (re-exported for the bench)
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 
 __all__ = ["PersonResult", "DetectorScore", "detect_people", "score", "LIKELIHOOD_BINS", "clear_people"]

@@ -1,9 +1,9 @@
 """ROS 2 messages in and out, without ROS: conversions on the ``rosbags`` message types.
 
 In: a :class:`~f2f_track.StereoRig` from the two ``sensor_msgs/CameraInfo`` of a stereo pair
-(:func:`rig_from_camera_info`, the same recovery of the extrinsics from ``R`` and ``P`` as the
-camera_info YAML files: ``B = -P_R[0,3] / P_R[0,0]``, ``R = R_R^T R_L``, ``T = R_R^T (-B, 0,
-0)``), and ``camera_motion`` from two ``nav_msgs/Odometry`` poses (:func:`camera_motion_from_odometry`).
+(:func:`rig_from_camera_info`: read and checked as the camera_info YAML files are, the
+extrinsics recovered from ``R`` and ``P``, :mod:`f2f_track.io.calib_ros`), and
+``camera_motion`` from two ``nav_msgs/Odometry`` poses (:func:`camera_motion_from_odometry`).
 
 Out (:func:`result_messages`), per frame with an estimate:
 
@@ -13,7 +13,7 @@ Out (:func:`result_messages`), per frame with an estimate:
   (:func:`ros_pose_covariance`);
 - ``~/camera_twist`` ``geometry_msgs/TwistStamped``: the IBVS twist of the left camera, in its
   optical frame; ``~/vehicle_twist``: the same mapped into the vehicle frame through
-  ``cam2vehicle`` (:func:`f2f_track.sim.servo.twist_to_vehicle`'s formula);
+  ``cam2vehicle`` (:func:`f2f_track.se3.twist_to_vehicle`);
 - ``/tf`` ``tf2_msgs/TFMessage``: camera -> ``diver`` (the body frame);
 - ``~/keypoints`` ``visualization_msgs/MarkerArray``: the six keypoints (features with their
   depths) and the setpoint's six, as 3-D spheres in the camera frame (RViz and Foxglove show
@@ -31,14 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from f2f_track.camera import Camera
-from f2f_track.errors import CalibrationError
 from f2f_track.rig import StereoRig
 
 __all__ = ["RosFrames", "rig_from_camera_info", "ros_pose_covariance", "result_messages", "TOPICS",
            "camera_motion_from_odometry", "typestore", "stamp_ns", "NodeCore", "RclpyTypes"]  # fmt: skip
 
-_FROM_ROS = {"plumb_bob": "radtan", "rational_polynomial": "radtan", "equidistant": "equidistant"}
 #: output topic -> message type
 TOPICS = {
     "diver_pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
@@ -75,34 +72,25 @@ class RosFrames:
     cam2vehicle: np.ndarray = field(default_factory=lambda: np.eye(4))
 
 
-def _camera(msg, where: str) -> tuple[Camera, np.ndarray, np.ndarray]:
-    model = str(msg.distortion_model)
-    if model not in _FROM_ROS:
-        raise CalibrationError(f"unknown distortion model {model!r}; expected one of {sorted(_FROM_ROS)}",
-                               source=where, field="distortion_model")  # fmt: skip
-    K = np.asarray(msg.k, dtype=np.float64).reshape(3, 3)
-    R = np.asarray(msg.r, dtype=np.float64).reshape(3, 3)
-    P = np.asarray(msg.p, dtype=np.float64).reshape(3, 4)
-    try:
-        cam = Camera(K, np.asarray(msg.d, dtype=np.float64), (int(msg.width), int(msg.height)), _FROM_ROS[model])
-    except CalibrationError as exc:
-        raise CalibrationError(str(exc), source=where, field=exc.field) from None
-    return cam, R, P
+def _camera_info_doc(msg, source: str):
+    """A ``sensor_msgs/CameraInfo`` as the mapping a camera_info YAML file holds."""
+    from f2f_track.io.yaml_fields import Doc
+
+    mat = lambda a, rows, cols: {"rows": rows, "cols": cols, "data": [float(v) for v in np.ravel(a)]}  # noqa: E731
+    d = np.ravel(msg.d)
+    fields = {"image_width": int(msg.width), "image_height": int(msg.height),
+              "distortion_model": str(msg.distortion_model), "camera_matrix": mat(msg.k, 3, 3),
+              "distortion_coefficients": mat(d, 1, d.size), "rectification_matrix": mat(msg.r, 3, 3),
+              "projection_matrix": mat(msg.p, 3, 4)}  # fmt: skip
+    return Doc(fields, source)
 
 
 def rig_from_camera_info(left, right, source: str = "camera_info") -> StereoRig:
-    """The rig of a stereo pair's two ``sensor_msgs/CameraInfo`` (see the module)."""
-    (cl, R1, _), (cr, R2, P2) = _camera(left, f"{source} (left)"), _camera(right, f"{source} (right)")
-    if P2[0, 0] <= 0:
-        raise CalibrationError("the right camera_info's projection P has no focal length", source=source, field="p")
-    B = -P2[0, 3] / P2[0, 0]
-    if not B > 0:
-        raise CalibrationError(f"baseline B = -P[0,3]/P[0,0] = {B:.4g} m from the right camera_info; a stereo pair's "
-                               "right P carries -fx * B", source=source, field="p")  # fmt: skip
-    try:
-        return StereoRig(cl, cr, R2.T @ R1, R2.T @ np.array([-B, 0.0, 0.0]))
-    except CalibrationError as exc:
-        raise CalibrationError(str(exc).split(": ", 1)[-1], source=source, field=exc.field) from None
+    """The rig of a stereo pair's two ``sensor_msgs/CameraInfo``, checked as the camera_info
+    YAML files are (:func:`f2f_track.io.calib_ros.rig_from_docs`)."""
+    from f2f_track.io.calib_ros import rig_from_docs
+
+    return rig_from_docs(_camera_info_doc(left, f"{source} (left)"), _camera_info_doc(right, f"{source} (right)"))
 
 
 def ros_pose_covariance(body2cam: np.ndarray, covariance: np.ndarray) -> np.ndarray:
@@ -175,7 +163,7 @@ def _features_3d(est) -> np.ndarray:
 def result_messages(ts, t_ns: int, est, command, frames: RosFrames = RosFrames()) -> dict:
     """The messages of one frame (topic name -> message; see the module). ``est`` None: only the
     status (STALE); ``command`` None (no IBVS step): no twists."""
-    from f2f_track.sim.servo import twist_to_vehicle
+    from f2f_track.se3 import twist_to_vehicle
 
     out = {"status": _status(ts, t_ns, est)}
     if est is None:
@@ -308,13 +296,7 @@ class NodeCore:
         left, right = self.detector.stereo(left_image, right_image)
         est = self.tracker.update(t_ns / 1e9, left, right, camera_motion=motion)
         self.stats["frames"] += 1
-        command = None
-        if est is not None and est.status != "lost":
-            self.stats["estimates"] += 1
-            try:
-                command = self.tracker.ibvs(est)
-            except ValueError:  # a keypoint at or behind the camera: no IBVS step this frame
-                command = None
-        else:
+        if est is not None and est.status == "lost":
             est = None
-        return result_messages(self.types, t_ns, est, command, self.frames)
+        self.stats["estimates"] += est is not None
+        return result_messages(self.types, t_ns, est, self.tracker.command(est), self.frames)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew", "pose_adjoint"]
+__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew", "pose_adjoint", "twist_to_vehicle"]
 
 _SMALL = 1e-9
 
@@ -77,3 +77,11 @@ def pose_adjoint(T) -> np.ndarray:
     out[:3, :3] = out[3:, 3:] = R
     out[3:, :3] = skew(t) @ R
     return out
+
+
+def twist_to_vehicle(twist_cam, cam2vehicle) -> np.ndarray:
+    """A camera twist ``(v, w)`` (left optical frame) as the twist of the vehicle that carries the
+    camera (``cam2vehicle`` maps camera into vehicle coordinates) and moves it so."""
+    R, t = cam2vehicle[:3, :3], cam2vehicle[:3, 3]
+    w = R @ twist_cam[3:]
+    return np.r_[R @ twist_cam[:3] - np.cross(w, t), w]

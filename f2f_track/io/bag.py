@@ -65,16 +65,7 @@ class BagPairs:
     def __iter__(self) -> Iterator:
         from f2f_track.image_replay import StereoFrame
 
-        try:
-            from rosbags.highlevel import AnyReader
-            from rosbags.typesys import Stores, get_typestore
-        except ImportError:
-            raise ImageError("reading bags needs the rosbags package: pip install 'f2f_track[bags]'") from None
-        try:
-            reader = AnyReader([self.path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
-            reader.open()
-        except Exception as exc:  # rosbags raises several reader errors for a bad bag
-            raise ImageError(f"{self.path}: cannot open as a ROS bag ({exc})") from None
+        reader = _open(self.path)
         try:
             left, right = (self._images(reader, t) for t in self.topics)
         finally:

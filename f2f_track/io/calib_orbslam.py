@@ -8,8 +8,10 @@
   and the baseline ``Stereo.b`` (m): ``R = I``, ``T = (-b, 0, 0)``.
 - **ORB-SLAM2**: ``Camera.fx, fy, cx, cy`` of the rectified images and ``Camera.bf`` (the
   baseline times fx, px m). With ``LEFT.K, D, R, P`` and ``RIGHT.*`` (the raw cameras and
-  their rectification, as EuRoC's file) the raw cameras are used: ``b = -RIGHT.P[0, 3] /
-  RIGHT.P[0, 0]``, ``R = RIGHT.R^T LEFT.R``, ``T = -RIGHT.R^T (b, 0, 0)``; without them the
+  their rectification, as EuRoC's file) the raw cameras are used, the extrinsics recovered as
+  from a ROS camera_info pair (:func:`f2f_track.io.calib_ros.extrinsics_from_rectification`:
+  ``b = -RIGHT.P[0, 3] / RIGHT.P[0, 0]``, ``R = RIGHT.R^T LEFT.R``, ``T = -RIGHT.R^T (b, 0,
+  0)``); without them the
   rectified pinhole pair (``Camera.k*`` must then be zero: ORB-SLAM2 takes stereo images as
   rectified).
 
@@ -27,6 +29,7 @@ import numpy as np
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
 from f2f_track.io.calib_opencv import _read_matrix, _Storage
+from f2f_track.io.calib_ros import extrinsics_from_rectification
 from f2f_track.io.calibration import field_context
 from f2f_track.rig import StereoRig
 
@@ -140,7 +143,6 @@ def _orbslam2(s: _Settings, image_size) -> StereoRig:
     size = s.size(image_size)
     if s.has("LEFT.K"):
         P = s.matrix("RIGHT.P", (3, 4))
-        b = -P[0, 3] / P[0, 0]
         R_l, R_r = s.matrix("LEFT.R", (3, 3)), s.matrix("RIGHT.R", (3, 3))
         cams = []
         for side in ("LEFT", "RIGHT"):
@@ -148,7 +150,7 @@ def _orbslam2(s: _Settings, image_size) -> StereoRig:
             with field_context(s.source, {"K": f"{side}.K", "D": f"{side}.D", "size": f"{side}.width"}):
                 cams.append(Camera(K, D, (s.real(f"{side}.width", size[0]), s.real(f"{side}.height", size[1]))))
         with field_context(s.source, {"R": "RIGHT.R", "T": "RIGHT.P"}):
-            return StereoRig(cams[0], cams[1], R_r.T @ R_l, -R_r.T @ np.array([b, 0.0, 0.0]))
+            return StereoRig(cams[0], cams[1], *extrinsics_from_rectification(R_l, R_r, P))
     for k in ("Camera.k1", "Camera.k2", "Camera.p1", "Camera.p2"):
         if s.real(k, 0.0) != 0.0:
             raise CalibrationError("non-zero without LEFT/RIGHT rectification: ORB-SLAM2 takes these stereo images "

@@ -17,7 +17,7 @@ from f2f_track.io.calibration import field_context
 from f2f_track.io.yaml_fields import Doc, dump
 from f2f_track.rig import StereoRig
 
-__all__ = ["load", "save"]
+__all__ = ["load", "save", "rig_from_docs", "extrinsics_from_rectification"]
 
 _FROM_ROS = {"plumb_bob": "radtan", "rational_polynomial": "radtan", "equidistant": "equidistant"}
 _FIELDS = {"K": "camera_matrix", "D": "distortion_coefficients", "model": "distortion_model", "size": "image_width"}
@@ -38,7 +38,18 @@ def _camera(doc: Doc) -> tuple[Camera, np.ndarray, np.ndarray]:
 
 def load(left_path: Path, right_path: Path) -> StereoRig:
     """Read a left/right camera_info pair. Raises CalibrationError naming the file and field."""
-    left_doc, right_doc = Doc.read(left_path), Doc.read(right_path)
+    return rig_from_docs(Doc.read(left_path), Doc.read(right_path))
+
+
+def extrinsics_from_rectification(R1: np.ndarray, R2: np.ndarray, P2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``camL2camR`` ``(R, T)`` of a rectified pair: ``R = R2^T R1``, ``T = R2^T (-tx, -ty, 0)``
+    with ``(tx, ty) = -P2[:2, 3] / (fx, fy)`` (see the module)."""
+    tx, ty = -P2[0, 3] / P2[0, 0], -P2[1, 3] / P2[1, 1]
+    return R2.T @ R1, R2.T @ np.array([-tx, -ty, 0.0])
+
+
+def rig_from_docs(left_doc: Doc, right_doc: Doc) -> StereoRig:
+    """The rig of two camera_info mappings (files, or messages as dicts: :mod:`f2f_track.ros`)."""
     left, R1, P1 = _camera(left_doc)
     right, R2, P2 = _camera(right_doc)
     if abs(P1[0, 3]) > 1e-9 * P1[0, 0] or abs(P1[1, 3]) > 1e-9 * P1[1, 1]:
@@ -49,8 +60,8 @@ def load(left_path: Path, right_path: Path) -> StereoRig:
     for doc, Rr in ((left_doc, R1), (right_doc, R2)):
         if np.abs(Rr.T @ Rr - np.eye(3)).max() > 1e-6 or np.linalg.det(Rr) < 0:
             raise doc.error("rectification_matrix", "not a rotation")
-    with field_context(right_path, {"R": "rectification_matrix", "T": "projection_matrix"}):
-        return StereoRig(left, right, R2.T @ R1, R2.T @ np.array([-tx, -ty, 0.0]))
+    with field_context(right_doc.source, {"R": "rectification_matrix", "T": "projection_matrix"}):
+        return StereoRig(left, right, *extrinsics_from_rectification(R1, R2, P2))
 
 
 def _to_ros(cam: Camera, Rr: np.ndarray, P: np.ndarray, name: str) -> dict:

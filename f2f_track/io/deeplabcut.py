@@ -27,8 +27,8 @@ from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
 from f2f_track.rig import StereoRig
 
-__all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_h5", "write_dlc_csv", "read_timestamps",
-           "parse_bodypart_map", "import_dlc_pair"]  # fmt: skip
+__all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_csv_individuals", "read_dlc_h5", "csv_rows",
+           "write_dlc_csv", "read_timestamps", "parse_bodypart_map", "import_dlc_pair"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -104,7 +104,22 @@ def read_dlc_csv(path, individual: str | None = None) -> DLCTable:
         increase; a multi-animal file without ``individual``. The message names the file and line.
     """
     path = Path(path)
+    return _table(csv_rows(path), path, individual)
+
+
+def read_dlc_csv_individuals(path) -> dict[str | None, DLCTable]:
+    """Every individual's table of a DeepLabCut CSV, the file read once: ``{individual: table}``
+    (``{None: table}`` for a single-animal file). Same errors as :func:`read_dlc_csv`."""
+    path = Path(path)
     rows = csv_rows(path)
+    if len(rows) > 1 and rows[1][:1] == ["individuals"]:
+        names = list(dict.fromkeys(c for c in rows[1][1:] if c))
+        return {name: _table(rows, path, name) for name in names}
+    return {None: _table(rows, path, None)}
+
+
+def _table(rows: list[list[str]], path: Path, individual: str | None) -> DLCTable:
+    """:func:`read_dlc_csv` on the file's rows."""
     order = ["scorer", "bodyparts", "coords"]
     if len(rows) > 1 and rows[1][:1] == ["individuals"]:
         order.insert(1, "individuals")

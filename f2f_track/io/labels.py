@@ -161,7 +161,6 @@ def read_coco_keypoints(path, images_dir=None, mapping: dict[str, tuple[str, ...
     return out
 
 
-_DLC_HEADER = ("scorer", "individuals", "bodyparts", "coords")
 #: Without a labelled box, a person's box is a square this many torso lengths a side about the
 #: torso's centre (a standing adult is about 3.5 torso lengths tall), else the labels' extent.
 BODY_BOX_TORSOS = 4.0
@@ -194,60 +193,29 @@ def read_dlc_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] |
         A header without ``scorer``/``bodyparts``/``coords``, columns that are not ``x, y``
         pairs, a row of another length, a non-number; the message names the file and line.
     """
-    from f2f_track.io.deeplabcut import csv_rows
+    from f2f_track.io.deeplabcut import read_dlc_csv_individuals
 
     path = Path(path)
     if images_dir is None:
         parts = path.resolve().parts
         images_dir = Path(*parts[: parts.index("labeled-data")]) if "labeled-data" in parts else path.parent
     images_dir = Path(images_dir)
-    rows = csv_rows(path)
-    header = {}
-    while len(header) < len(rows) and rows[len(header)] and rows[len(header)][0] in _DLC_HEADER:
-        header[rows[len(header)][0]] = rows[len(header)]
-    for need in ("scorer", "bodyparts", "coords"):
-        if need not in header:
-            raise LogFormatError(f"{path}: no {need!r} header row: not DeepLabCut labelled data")
-    coords = header["coords"]
-    n_index = next((i for i, c in enumerate(coords) if c in ("x", "y")), None)
-    if n_index is None:
-        raise LogFormatError(f"{path}: line {len(header)}: the coords row has no x, y columns")
-    if any(c not in ("x", "y", "likelihood") for c in coords[n_index:]):
-        raise LogFormatError(f"{path}: line {len(header)}: coords other than x, y, likelihood")
-    inds = header.get("individuals", [""] * len(coords))
-    columns: dict[str, dict[str, dict[str, int]]] = {}  # individual -> bodypart -> coord -> column
-    for c in range(n_index, len(coords)):
-        columns.setdefault(inds[c], {}).setdefault(header["bodyparts"][c], {})[coords[c]] = c
-    for who, parts in columns.items():
-        for part, cols in parts.items():
-            if set(cols) - {"likelihood"} != {"x", "y"}:
-                raise LogFormatError(f"{path}: bodypart {part!r}{f' of {who!r}' if who else ''} lacks an x or y column")
+    tables = read_dlc_csv_individuals(path)
+    if next(iter(tables.values())).images is None:
+        raise LogFormatError(f"{path}: indexed by frame, not by image path: not labelled data (CollectedData_*.csv)")
     out = []
-    for n, row in enumerate(rows[len(header) :], start=len(header) + 1):
-        if not row:
-            continue
-        if len(row) != len(coords):
-            raise LogFormatError(f"{path}: line {n}: {len(row)} cells, expected {len(coords)} (truncated?)")
-        rel = Path(*[c for c in row[:n_index] if c])
-        if rel.is_absolute() or ".." in rel.parts or not rel.parts:
-            raise LogFormatError(f"{path}: line {n}: image path {str(rel)!r} must be relative, inside the project")
-        for who, parts in columns.items():
-            names = list(parts)
-            xyv = np.zeros((len(names), 3))
-            for p, part in enumerate(names):
-                for k, coord in enumerate(("x", "y")):
-                    cell = row[parts[part][coord]].strip()
-                    try:
-                        xyv[p, k] = float(cell) if cell else math.nan
-                    except ValueError:
-                        raise LogFormatError(f"{path}: line {n}, column {parts[part][coord] + 1} ({part}): {cell!r} is "
-                                             "not a number") from None  # fmt: skip
-                xyv[p, 2] = 2.0 if np.isfinite(xyv[p, :2]).all() else 0.0
-            truth, vis = map_labels(names, xyv, mapping, f"{path}: line {n}")
+    for row, image in enumerate(next(iter(tables.values())).images):
+        rel = Path(image)
+        if rel.is_absolute() or ".." in rel.parts:
+            raise LogFormatError(f"{path}: row {row + 1}: image path {image!r} must be relative, inside the project")
+        for who, table in tables.items():
+            xyv = table.xyl[row].copy()
+            xyv[:, 2] = np.where(np.isfinite(xyv[:, :2]).all(axis=1), 2.0, 0.0)  # labelled = visible
+            truth, vis = map_labels(table.bodyparts, xyv, mapping, f"{path}: row {row + 1}")
             if np.isnan(truth).all():
                 continue
             out.append(LabelledPerson(images_dir / rel, truth, vis, _body_box(truth, xyv),
-                                      f"{path.name}:{n}{f' {who}' if who else ''}"))  # fmt: skip
+                                      f"{path.name}:{image}{f' {who}' if who else ''}"))  # fmt: skip
     return out
 
 

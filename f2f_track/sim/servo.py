@@ -26,7 +26,7 @@ from f2f_track.estimate import Estimate
 from f2f_track.ibvs import ibvs_command
 from f2f_track.metrics import rotation_error_deg
 from f2f_track.rig import StereoRig
-from f2f_track.se3 import exp_twist, log_twist, to_gtsam_order
+from f2f_track.se3 import exp_twist, log_twist, to_gtsam_order, twist_to_vehicle
 from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
@@ -55,13 +55,6 @@ SERVO_METHODS = ("perfect", "tracker", "kalman", "per-frame")
 CAM2VEHICLE_FORWARD = np.array([[0.0, 0.0, 1.0, 0.3], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 FACE_DISTANCE_M = 0.3
 FACE_ANGLE_DEG = 20.0
-
-
-def twist_to_vehicle(twist_cam, cam2vehicle) -> np.ndarray:
-    """A camera twist (left optical frame) as the vehicle's twist that moves the camera so."""
-    R, t = cam2vehicle[:3, :3], cam2vehicle[:3, 3]
-    w = R @ twist_cam[3:]
-    return np.r_[R @ twist_cam[:3] - np.cross(w, t), w]
 
 
 @dataclass(frozen=True)

@@ -537,6 +537,16 @@ class Tracker:
         damped while the orientation is uncertain)."""
         return tracker_ibvs(estimate, self.rig.left, self.config.ibvs)
 
+    def command(self, estimate: Estimate | None) -> IBVSCommand | None:
+        """:meth:`ibvs` of an estimate to act on; None for no estimate, a ``lost`` one (held, not
+        current), or where the IBVS step is undefined (a keypoint at or behind the camera)."""
+        if estimate is None or estimate.status == "lost":
+            return None
+        try:
+            return self.ibvs(estimate)
+        except ValueError:
+            return None
+
     # ---- offline ----------------------------------------------------------------------------
 
     def smooth(self, max_iterations: int = 50, relative_tol: float = 1e-3, until_t_s: float | None = None
