@@ -8,7 +8,7 @@ import f2f_track as f2f
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.servo import ServoSpec, run_servo, summarize_servo
 
-rig = f2f.StereoRig.load("calib/paper_640x480.yaml")
+rig = f2f.load_rig("calib/paper_640x480.yaml")
 # the robot starts 3.5 m from a hovering diver, 35 degrees off to the side; detections with 10 px
 # of noise, outliers, swaps, dropouts; the vehicle's odometry (5 % error) is given to the tracker
 for camera_motion in ("odometry", "none"):

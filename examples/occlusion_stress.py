@@ -8,11 +8,11 @@ the occluded seconds, how often each method had an estimate and its median summe
 import numpy as np
 
 import f2f_track as f2f
-from f2f_track.evaluation import run_method
+from f2f_track.app.evaluation import run_method
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import BoxOccluder, Hide, ScenarioSpec, make_scenario
 
-rig = f2f.StereoRig.load("calib/paper_640x480.yaml")
+rig = f2f.load_rig("calib/paper_640x480.yaml")
 cases = {  # name: (scenario, occluded from, to, seconds)
     "right hip behind a hand, both views": (ScenarioSpec(duration_s=10, occluders=(Hide(("right_hip",), 3, 7),)), 3, 7),
     "box sweeping across the torso": (ScenarioSpec(duration_s=12, occluders=(BoxOccluder(t0_s=3, t1_s=11),)), 3, 11),

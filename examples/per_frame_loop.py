@@ -10,7 +10,7 @@ from f2f_track.anthropometry import mean_shape
 from f2f_track.sim.frames import add_pixel_noise, project_stereo, sway_sequence
 from f2f_track.sim.poses import canonical_body2cam
 
-rig = f2f.StereoRig.load("calib/paper_640x480.yaml")
+rig = f2f.load_rig("calib/paper_640x480.yaml")
 seq = sway_sequence(mean_shape(), canonical_body2cam("upright_facing", 2.5), duration_s=3.0, rate_hz=10.0)
 rng = np.random.default_rng(0)
 for t_s, P_cam in zip(seq.t_s, seq.P_cam, strict=True):

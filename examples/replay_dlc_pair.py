@@ -9,11 +9,11 @@ against a setpoint labelled by hand, as the paper did.
 from pathlib import Path
 
 import f2f_track as f2f
+from f2f_track.app.replay import read_reference, replay
 from f2f_track.io.deeplabcut import import_dlc_pair
-from f2f_track.replay import read_reference, replay
 
 data = Path("examples/data/dlc")
-rig = f2f.StereoRig.load("calib/paper_640x480.yaml")
+rig = f2f.load_rig("calib/paper_640x480.yaml")
 log = import_dlc_pair(data / "left_cam.csv", data / "right_cam.csv", bodyparts=data / "bodyparts.yaml",
                       timestamps=data / "timestamps.txt", rig=rig)  # fmt: skip
 report = replay(log, rig, standoff_m=2.0, reference_px=read_reference(data / "reference_setpoint.txt"))

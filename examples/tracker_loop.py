@@ -7,7 +7,7 @@ import f2f_track as f2f
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import make_scenario
 
-rig = f2f.StereoRig.load("calib/paper_640x480.yaml")
+rig = f2f.load_rig("calib/paper_640x480.yaml")
 frames = make_scenario("side_on", rig, DetectorModel(sigma_px=10.0), seed=0)  # keypoints as a detector gives them
 tracker = f2f.Tracker(rig, standoff_m=2.0, sigma_px=10.0)
 for t_s, left, right in zip(frames.t_s, frames.left, frames.right, strict=True):

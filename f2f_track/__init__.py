@@ -15,6 +15,7 @@ from f2f_track.errors import (
 )
 from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
 from f2f_track.ibvs import IBVSCommand, ibvs_command, ibvs_twist, interaction_matrix
+from f2f_track.io import load_rig, save_rig
 from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
 from f2f_track.per_frame import per_frame_setpoint
 from f2f_track.rig import StereoRig
@@ -31,6 +32,8 @@ __all__ = [
     "BodypartMap",
     "Camera",
     "StereoRig",
+    "load_rig",
+    "save_rig",
     "Estimate",
     "PointStatus",
     "StereoPoints",

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -175,34 +174,3 @@ class StereoRig:
             raise ValueError(f"factor {factor} must be > 0 and give whole pixels from {self.size}, got ({w}, {h})")
         size = (round(w), round(h))
         return StereoRig(self.left.scaled(factor, size), self.right.scaled(factor, size), self.R, self.T)
-
-    @classmethod
-    def load(cls, path, right_path=None, *, image_size=None) -> StereoRig:
-        """Load a rig, detecting the format from the file's content.
-
-        Parameters
-        ----------
-        path : str or Path
-            OpenCV FileStorage (YAML/XML), a Kalibr camchain, or a ROS camera_info of the left
-            camera.
-        right_path : str or Path, optional
-            The right camera's ROS camera_info; or, for OpenCV, a second FileStorage (OpenCV's
-            ``stereo_calib`` writes intrinsics and extrinsics to two files).
-        image_size : tuple of int, optional
-            ``(width_px, height_px)``, for OpenCV files that do not store it.
-
-        Raises
-        ------
-        CalibrationError
-            Unreadable or unrecognised file, or any invalid field; names the file and field.
-        """
-        from f2f_track.io.calibration import load_rig
-
-        return load_rig(Path(path), None if right_path is None else Path(right_path), image_size)
-
-    def save(self, path, format: str = "opencv", right_path=None) -> None:
-        """Write the rig: ``opencv`` FileStorage (default; with the image size), ``kalibr``, or
-        ``ros`` (``path`` for the left camera_info, ``right_path`` for the right one)."""
-        from f2f_track.io.calibration import save_rig
-
-        save_rig(self, Path(path), format, None if right_path is None else Path(right_path))

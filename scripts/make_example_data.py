@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.io import load_rig
 from f2f_track.io.deeplabcut import write_dlc_csv
 from f2f_track.io.log import write_log
 from f2f_track.keypoints import KEYPOINTS
-from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
@@ -27,7 +27,7 @@ LAB_NAMES = ("mid_eyes", "neck_base", "shoulder_left", "shoulder_right", "hip_le
 
 
 def main() -> None:
-    rig = StereoRig.load("calib/paper_640x480.yaml")
+    rig = load_rig("calib/paper_640x480.yaml")
     OUT.mkdir(parents=True, exist_ok=True)
     logs = {}
     for name, sigma in (("side_on", 10.0), ("occluded", 2.0)):

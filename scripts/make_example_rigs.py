@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from f2f_track import Camera, StereoRig
+from f2f_track.io import save_rig
 
 
 def _rot(rvec) -> np.ndarray:
@@ -53,9 +54,9 @@ def main() -> None:
     out.mkdir(exist_ok=True)
     for name, make in RIGS.items():
         rig = make()
-        rig.save(out / f"{name}.yaml")
-        rig.save(out / f"{name}_left.ros.yaml", "ros", right_path=out / f"{name}_right.ros.yaml")
-        rig.save(out / f"{name}.kalibr.yaml", "kalibr")
+        save_rig(rig, out / f"{name}.yaml")
+        save_rig(rig, out / f"{name}_left.ros.yaml", "ros", right_path=out / f"{name}_right.ros.yaml")
+        save_rig(rig, out / f"{name}.kalibr.yaml", "kalibr")
         angle = np.degrees(np.linalg.norm(cv2.Rodrigues(rig.rectification.R1)[0]))
         print(f"{name}: baseline {rig.baseline_m * 100:.2f} cm, fx {rig.K_left[0, 0]:.1f} px, "
               f"left rectifying rotation {angle:.2f} deg")  # fmt: skip

@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.evaluation import rigid_floor_errors
+from f2f_track.app.evaluation import rigid_floor_errors
+from f2f_track.io import load_rig
 from f2f_track.io.bvh import read_bvh
-from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 from f2f_track.stereo import triangulate
@@ -32,7 +32,7 @@ MOCAP = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "moc
 
 def one(job):
     rig_paths, path, pose, sigma, seed = job
-    rig = StereoRig.load(*rig_paths)
+    rig = load_rig(*rig_paths)
     sc = mocap_scenario(take_keypoints(read_bvh(path)), rig, pose, DetectorModel(sigma_px=sigma), seed, 30.0)
     after = sc.t_s >= 1.0
     truth = sc.true_setpoint_px(2.0)

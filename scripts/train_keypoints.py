@@ -31,8 +31,8 @@ import yaml
 from torch import nn
 
 from f2f_track.detect import KeypointDetector, card_path
+from f2f_track.io import load_rig
 from f2f_track.keypoints import KEYPOINTS, LEFT_HIP, LEFT_SHOULDER, RIGHT_HIP, RIGHT_SHOULDER
-from f2f_track.rig import StereoRig
 from f2f_track.sim.scenes import random_scene, render_scene
 
 INPUT_W, INPUT_H, STRIDE, SIGMA_CELLS = 256, 192, 4, 1.5
@@ -44,7 +44,7 @@ RIG = Path(__file__).resolve().parent.parent / "calib" / "paper_640x480.yaml"
 def render_set(n_pairs: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Images (2n, H, W, 3) uint8 BGR at the network input, keypoints (2n, 6, 2) in input pixels,
     visibility (2n, 6)."""
-    rig = StereoRig.load(RIG)
+    rig = load_rig(RIG)
     rng = np.random.default_rng(seed)
     scale = INPUT_W / rig.size[0]
     images, uv, vis = [], [], []
@@ -137,7 +137,7 @@ def export(model, out: Path, metrics: dict) -> Path:
 
 def evaluate(onnx_path: Path, n_pairs: int, seed: int) -> dict:
     """Held-out renders at full 640x480 through the detector as users run it."""
-    rig = StereoRig.load(RIG)
+    rig = load_rig(RIG)
     det = KeypointDetector.load(onnx_path)
     rng = np.random.default_rng(seed)
     errs, lik_hidden, lik_visible = [], [], []

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from f2f_track import StereoRig
+from f2f_track.io import load_rig
 
 REPO = Path(__file__).resolve().parent.parent
 CALIB = REPO / "calib"
@@ -21,17 +22,17 @@ SHARED_CALIB = REPO.parent / "shared" / "data" / "calib-real"
 @pytest.fixture(scope="session")
 def strong_rig() -> StereoRig:
     """9.1 cm, 1600x1200, k1 = -0.28, rectifying rotation of about 6 degrees."""
-    return StereoRig.load(CALIB / "aqua9_1600x1200.yaml")
+    return load_rig(CALIB / "aqua9_1600x1200.yaml")
 
 
 @pytest.fixture(scope="session")
 def paper_rig() -> StereoRig:
-    return StereoRig.load(CALIB / "paper_640x480.yaml")
+    return load_rig(CALIB / "paper_640x480.yaml")
 
 
 @pytest.fixture(scope="session")
 def fisheye_rig() -> StereoRig:
-    return StereoRig.load(CALIB / "wide6_1280x720.yaml")
+    return load_rig(CALIB / "wide6_1280x720.yaml")
 
 
 @pytest.fixture()

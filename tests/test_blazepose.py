@@ -126,7 +126,7 @@ def _people():
 
 
 def test_blazepose_beats_the_render_model_on_real_photos(blazepose):
-    from f2f_track.detector_eval import detect_people, score
+    from f2f_track.app.detector_eval import detect_people, score
 
     people = _people()
     mine = score(detect_people(blazepose, people), blazepose.card.pcutoff)
@@ -158,7 +158,7 @@ def test_stereo_tracks_each_views_roi(blazepose):
 def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys):
     import json
 
-    from f2f_track.cli import main
+    from f2f_track.app.cli import main
 
     people = [p for p in _people() if "ochuman" in str(p.image)]
     img = max(sorted({p.image for p in people}), key=lambda im: sum(p.image == im for p in people))
@@ -181,7 +181,7 @@ def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys):
     assert main(["bench", "detector", "--labels", str(csv), "--bodyparts", identity, "--json", str(out)]) in (0, None)
     (row,) = json.loads(out.read_text())
     assert "blazepose_full" in capsys.readouterr().out
-    from f2f_track.detector_eval import detect_people, score
+    from f2f_track.app.detector_eval import detect_people, score
     from f2f_track.io.labels import read_labels
 
     mine = read_labels(csv, mapping={b: (b,) for b in parts})

@@ -9,8 +9,9 @@ import json
 import numpy as np
 import pytest
 
-from f2f_track.cli import main
-from f2f_track.demo import DEMO_LOGS
+from f2f_track.app.cli import main
+from f2f_track.app.demo import DEMO_LOGS
+from f2f_track.io import save_rig
 from f2f_track.io.deeplabcut import write_dlc_csv
 from f2f_track.io.log import read_log
 from f2f_track.keypoints import KEYPOINTS
@@ -129,7 +130,7 @@ def test_unknown_command_exits_2():
 
 def test_rig_may_be_a_ros_camera_info_pair(paper_rig, tmp_path):
     left, right = tmp_path / "left.yaml", tmp_path / "right.yaml"
-    paper_rig.save(left, "ros", right)
+    save_rig(paper_rig, left, "ros", right)
     assert main(["simulate", "station_keeping", "--duration-s", "1", "--rig", str(left), str(right),
                  "--out", str(tmp_path)]) == 0  # fmt: skip
     rig = read_log(tmp_path / "station_keeping.jsonl").rig  # R, T come back through the ROS rectification
@@ -252,7 +253,7 @@ def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig
 def test_progress_ends_at_the_total_and_writes_whole_lines_when_redirected():
     import io
 
-    from f2f_track.cli import _Progress
+    from f2f_track.app.cli import _Progress
 
     class Tty(io.StringIO):
         def isatty(self):

@@ -13,9 +13,10 @@ import cv2  # noqa: E402
 import yaml  # noqa: E402
 from onnx import TensorProto, helper  # noqa: E402
 
+from f2f_track.app.image_replay import track_images  # noqa: E402
 from f2f_track.detect import KeypointDetector, card_path  # noqa: E402
 from f2f_track.errors import ImageError  # noqa: E402
-from f2f_track.image_replay import folder_pairs, track_images, video_pairs  # noqa: E402
+from f2f_track.io.images import folder_pairs, video_pairs  # noqa: E402
 from f2f_track.io.log import read_log  # noqa: E402
 from f2f_track.keypoints import KEYPOINTS  # noqa: E402
 
@@ -142,7 +143,7 @@ def _write_bags(tmp_path, frames, skip_right=None):
 
 def test_bags_replay_to_the_same_log_as_folders(folders, bright_spot_detector, paper_rig, tmp_path):
     pytest.importorskip("rosbags")
-    from f2f_track.io.bag import BagPairs
+    from f2f_track.ros.bag import BagPairs
 
     frames = [(cv2.imread(str(lp)), cv2.imread(str(rp))) for lp, rp in
               zip(sorted((folders / "left").glob("*.png")), sorted((folders / "right").glob("*.png")), strict=True)]  # fmt: skip
@@ -161,7 +162,7 @@ def test_bags_replay_to_the_same_log_as_folders(folders, bright_spot_detector, p
 
 def test_unpaired_and_missing_topics(folders, tmp_path):
     pytest.importorskip("rosbags")
-    from f2f_track.io.bag import BagPairs
+    from f2f_track.ros.bag import BagPairs
 
     frames = [(img, img) for img, _ in _frames()]
     paths = _write_bags(tmp_path, frames, skip_right=2)
@@ -198,7 +199,7 @@ def test_bad_images_are_named(folders, bright_spot_detector, paper_rig, tmp_path
 
 
 def test_track_command_on_folders(folders, bright_spot_detector, tmp_path, capsys):
-    from f2f_track.cli import main
+    from f2f_track.app.cli import main
 
     argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model",
             bright_spot_detector.source, "--out", str(tmp_path), "--overlays", "--rate-hz", "10",
@@ -218,7 +219,7 @@ def test_track_command_on_folders(folders, bright_spot_detector, tmp_path, capsy
 def test_detect_dive_carries_the_ground_truth(paper_rig):
     import dataclasses
 
-    from f2f_track.render_eval import detect_dive
+    from f2f_track.app.render_eval import detect_dive
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
     class Fixed:
@@ -253,7 +254,7 @@ class _ScenarioDetector:
 def test_track_logs_each_estimate_with_its_ibvs_step_and_a_tum_file(paper_rig, tmp_path):
     import dataclasses
 
-    from f2f_track.image_replay import StereoFrame
+    from f2f_track.io.images import StereoFrame
     from f2f_track.io.tum import read_tum
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from f2f_track.app.plots import _missing_spans
 from f2f_track.io.log import Log
-from f2f_track.plots import _missing_spans
 
 
 def test_spans_where_a_keypoint_is_missing_cover_exactly_those_frames():
@@ -22,7 +22,7 @@ def test_spans_where_a_keypoint_is_missing_cover_exactly_those_frames():
 
 
 def test_the_demo_figures_are_written(tmp_path):
-    from f2f_track.cli import main
+    from f2f_track.app.cli import main
 
     assert main(["demo", "--out", str(tmp_path), "--method", "tracker"]) in (0, None)
     for name in ("setpoints.png", "error.png", "status.png"):

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import mean_shape
+from f2f_track.app.evaluation import evaluate
+from f2f_track.app.replay import read_reference, replay, write_outputs
 from f2f_track.errors import LogFormatError
-from f2f_track.evaluation import evaluate
 from f2f_track.metrics import summed_setpoint_error_px
-from f2f_track.replay import read_reference, replay, write_outputs
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
@@ -82,8 +82,8 @@ def test_outputs_are_written(log, paper_rig, tmp_path):
 
 def test_a_log_the_tracker_never_estimates_replays_and_says_so(tmp_path, paper_rig):
     """30 frames of nothing detected (before: IndexError from the batch summary)."""
+    from f2f_track.app.replay import replay, write_outputs
     from f2f_track.io.log import LogWriter, read_log
-    from f2f_track.replay import replay, write_outputs
 
     nan = np.full((6, 3), np.nan)
     path = tmp_path / "nothing.jsonl"

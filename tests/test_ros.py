@@ -58,7 +58,7 @@ def dive_bag(tmp_path_factory, paper_rig):
 
 
 def test_the_rig_comes_from_the_bags_camera_info(dive_bag, paper_rig):
-    from f2f_track.io.bag import rig_from_bag
+    from f2f_track.ros.bag import rig_from_bag
 
     rig = rig_from_bag(dive_bag, "/stereo/left/camera_info", "/stereo/right/camera_info")
     np.testing.assert_allclose(rig.left.K, paper_rig.left.K)
@@ -69,7 +69,7 @@ def test_the_rig_comes_from_the_bags_camera_info(dive_bag, paper_rig):
 def test_track_bag_writes_standard_messages_equal_to_the_json(dive_bag, tmp_path, capsys):
     from rosbags.highlevel import AnyReader
 
-    from f2f_track.cli import main
+    from f2f_track.app.cli import main
     from f2f_track.detect import RENDER_MODEL
 
     out, bag = tmp_path / "out", tmp_path / "results"
@@ -146,7 +146,7 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
     from rosbags.highlevel import AnyReader
     from rosbags.image import message_to_cvimage
 
-    from f2f_track.cli import main
+    from f2f_track.app.cli import main
     from f2f_track.detect import RENDER_MODEL, KeypointDetector
     from f2f_track.ros import NodeCore
 

@@ -11,6 +11,7 @@ import pytest
 
 from f2f_track import Tracker, per_frame_setpoint
 from f2f_track.anthropometry import torso_length
+from f2f_track.io import load_rig
 from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario, sample_shape
@@ -38,11 +39,10 @@ def _errors(estimates, sc, standoff_m=2.0):
 
 @pytest.fixture(scope="module")
 def clean_scenario(request):
-    from f2f_track import StereoRig
 
     from .conftest import CALIB
 
-    return make_scenario(SHORT, StereoRig.load(CALIB / "paper_640x480.yaml"), CLEAN, seed=4)
+    return make_scenario(SHORT, load_rig(CALIB / "paper_640x480.yaml"), CLEAN, seed=4)
 
 
 def test_tracks_a_clean_scenario_closely(paper_rig, clean_scenario):

@@ -11,7 +11,7 @@ The extrinsics: ``T_cam1_cam0`` (SOS-SLAM's ``calib.yaml``: cam0 coordinates int
 ``camL2camR``) or ``T_stereo`` (Stereo DSO's ``T_stereo.yaml``, the same transform), a 16-number
 list or a ``rows/cols/data`` map.
 
-``StereoRig.load`` takes the folder, or ``camera0.txt`` (with ``camera1.txt`` beside it or as
+``load_rig`` takes the folder, or ``camera0.txt`` (with ``camera1.txt`` beside it or as
 the second path).
 """
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calibration import field_context, parse_yaml, read_text
+from f2f_track.io.calib_common import field_context, parse_yaml, read_text
 from f2f_track.rig import StereoRig
 
 __all__ = ["load", "looks_like_dso", "EXTRINSICS_FILES"]

@@ -17,7 +17,7 @@ import numpy as np
 
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calibration import field_context
+from f2f_track.io.calib_common import field_context
 from f2f_track.io.outputs import atomic_path
 from f2f_track.rig import StereoRig
 
@@ -49,6 +49,8 @@ class _Storage:
                                        source=str(p)) from None  # fmt: skip
             if not fs.isOpened():
                 raise CalibrationError("OpenCV cannot open it", source=str(p))
+            if not fs.root().isMap():  # a list or a scalar at the top: getNode would assert
+                raise CalibrationError("the file's top level is not a mapping of named fields", source=str(p))
             self.files.append(fs)
         self.source = " + ".join(str(p) for p in paths)
 

@@ -28,9 +28,9 @@ import numpy as np
 
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
+from f2f_track.io.calib_common import field_context
 from f2f_track.io.calib_opencv import _read_matrix, _Storage
 from f2f_track.io.calib_ros import extrinsics_from_rectification
-from f2f_track.io.calibration import field_context
 from f2f_track.rig import StereoRig
 
 __all__ = ["load", "looks_like_orbslam"]

@@ -13,7 +13,7 @@ import numpy as np
 
 from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calibration import field_context
+from f2f_track.io.calib_common import field_context
 from f2f_track.io.yaml_fields import Doc, dump
 from f2f_track.rig import StereoRig
 

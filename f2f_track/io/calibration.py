@@ -1,6 +1,6 @@
 """Calibration files: format detection and dispatch to the per-format modules.
 
-Formats (see ../shared/FORMATS.md for the field names):
+Formats (what is refused, and the SLAM systems' conventions: docs/log_format.md):
 
 - ``opencv``: OpenCV FileStorage YAML or XML (``M1/D1``, ``K1/D1`` or ``cameraMatrix1/
   distCoeffs1`` namings, ``R``, ``T``, optional ``image_width``/``image_height`` or ``size``);
@@ -13,13 +13,14 @@ Formats (see ../shared/FORMATS.md for the field names):
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
 
 from f2f_track.errors import CalibrationError
+from f2f_track.io import calib_dso, calib_kalibr, calib_opencv, calib_orbslam, calib_ros
+from f2f_track.io.calib_common import read_text
 from f2f_track.io.safe_yaml import YAMLLimitError, load_yaml
 from f2f_track.rig import StereoRig
 
@@ -30,35 +31,18 @@ READ_ONLY = ("orbslam", "dso")
 _OPENCV_KEYS = ("M1", "K1", "cameraMatrix1")
 
 
-def read_text(path: Path) -> str:
-    try:
-        return path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CalibrationError(f"cannot read: {exc}", source=str(path)) from None
-
-
-def parse_yaml(path: Path, text: str):
-    try:
-        return load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise CalibrationError(f"not valid YAML: {exc}", source=str(path)) from None
-
-
 def detect_format(path: Path) -> str:
     """Return ``opencv``, ``ros``, ``kalibr``, ``orbslam`` or ``dso`` from the file's content
     (a folder: ``dso``)."""
-    from f2f_track.io.calib_dso import looks_like_dso
-    from f2f_track.io.calib_orbslam import looks_like_orbslam
-
     if path.is_dir():
         if (path / "camera0.txt").is_file():
             return "dso"
         raise CalibrationError("a folder is read as a DSO-style calibration, but it has no camera0.txt",
                                source=str(path))  # fmt: skip
     text = read_text(path)
-    if looks_like_dso(text):
+    if calib_dso.looks_like_dso(text):
         return "dso"
-    if looks_like_orbslam(text):
+    if calib_orbslam.looks_like_orbslam(text):
         return "orbslam"
     head = text.lstrip()[:200]
     if head.startswith(("<?xml", "<opencv_storage")):
@@ -84,23 +68,26 @@ def detect_format(path: Path) -> str:
     )  # fmt: skip
 
 
-@contextlib.contextmanager
-def field_context(source: Path, fieldmap: Mapping[str, str]) -> Iterator[None]:
-    """Re-raise a CalibrationError from rig/camera validation with the file and its field name."""
-    try:
-        yield
-    except CalibrationError as exc:
-        if exc.source is not None:
-            raise
-        field = fieldmap.get(exc.field or "", exc.field)
-        message = str(exc).split(": ", 1)[1] if exc.field else str(exc)
-        raise CalibrationError(message, source=str(source), field=field) from None
+def load_rig(path, right_path=None, *, image_size=None) -> StereoRig:
+    """Load a rig, detecting the format from the file's content.
 
+    Parameters
+    ----------
+    path : str or Path
+        OpenCV FileStorage (YAML/XML), a Kalibr camchain, a ROS camera_info of the left camera,
+        ORB-SLAM2/3 stereo settings, or a DSO-style ``camera0.txt`` (or its folder).
+    right_path : str or Path, optional
+        The right camera's ROS camera_info; or, for OpenCV, a second FileStorage (OpenCV's
+        ``stereo_calib`` writes intrinsics and extrinsics to two files); or DSO's ``camera1.txt``.
+    image_size : tuple of int, optional
+        ``(width_px, height_px)``, for OpenCV and ORB-SLAM files that do not store it.
 
-def load_rig(path: Path, right_path: Path | None = None, image_size=None) -> StereoRig:
-    """See :meth:`f2f_track.StereoRig.load`."""
-    from f2f_track.io import calib_dso, calib_kalibr, calib_opencv, calib_orbslam, calib_ros
-
+    Raises
+    ------
+    CalibrationError
+        Unreadable or unrecognised file, or any invalid field; names the file and field.
+    """
+    path, right_path = Path(path), None if right_path is None else Path(right_path)
     fmt = detect_format(path)
     if fmt == "dso":
         return calib_dso.load(path, right_path)
@@ -120,10 +107,10 @@ def load_rig(path: Path, right_path: Path | None = None, image_size=None) -> Ste
     return calib_ros.load(path, right_path)
 
 
-def save_rig(rig: StereoRig, path: Path, fmt: str = "opencv", right_path: Path | None = None) -> None:
-    """See :meth:`f2f_track.StereoRig.save`."""
-    from f2f_track.io import calib_kalibr, calib_opencv, calib_ros
-
+def save_rig(rig: StereoRig, path, fmt: str = "opencv", right_path=None) -> None:
+    """Write the rig atomically: ``opencv`` FileStorage (default; with the image size), ``kalibr``,
+    or ``ros`` (``path`` for the left camera_info, ``right_path`` for the right one)."""
+    path, right_path = Path(path), None if right_path is None else Path(right_path)
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
     if (fmt == "ros") != (right_path is not None):

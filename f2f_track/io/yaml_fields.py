@@ -13,7 +13,7 @@ import yaml
 
 from f2f_track.camera import numbers
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calibration import parse_yaml, read_text
+from f2f_track.io.calib_common import parse_yaml, read_text
 from f2f_track.io.outputs import atomic_text
 
 __all__ = ["Doc", "dump"]

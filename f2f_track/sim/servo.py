@@ -264,7 +264,7 @@ def _safe_twist(est: Estimate | None, rig: StereoRig, spec: ServoSpec, ibvs) -> 
 
 
 def _make(method: str, rig: StereoRig, spec: ServoSpec, **config):
-    from f2f_track.evaluation import make_method
+    from f2f_track.methods import make_method
 
     if method == "perfect":
         return None

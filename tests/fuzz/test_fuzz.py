@@ -17,8 +17,9 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from f2f_track import StereoRig, Tracker  # noqa: E402
+from f2f_track import Tracker  # noqa: E402
 from f2f_track.errors import F2FError  # noqa: E402
+from f2f_track.io import load_rig  # noqa: E402
 from f2f_track.io.deeplabcut import read_dlc_csv, write_dlc_csv  # noqa: E402
 from f2f_track.io.log import LogWriter, read_log  # noqa: E402
 from f2f_track.keypoints import check_detections  # noqa: E402
@@ -69,7 +70,7 @@ CALIB_TEXTS = {name: (CALIB / name).read_text() for name in
 @given(data=st.data())
 def test_calibration_files_raise_only_calibration_errors(tmp_path, name, data):
     right = CALIB / "paper_640x480_right.ros.yaml" if "ros" in name else None
-    rig = _read_fuzzed(tmp_path, name, data.draw(_mutations(CALIB_TEXTS[name])), lambda p: StereoRig.load(p, right))
+    rig = _read_fuzzed(tmp_path, name, data.draw(_mutations(CALIB_TEXTS[name])), lambda p: load_rig(p, right))
     assert rig is None or (np.isfinite(rig.rectification.P1).all() and rig.baseline_m > 0)
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from f2f_track import StereoRig
 from f2f_track.errors import CalibrationError
+from f2f_track.io import load_rig
 
 
 def _rot_deg(R) -> float:
@@ -14,7 +14,7 @@ def _rot_deg(R) -> float:
 
 
 def test_orbslam3_pinhole_in_water(shared_calib):
-    rig = StereoRig.load(shared_calib / "apl_orbslam3_aquarium_inwater.yaml")
+    rig = load_rig(shared_calib / "apl_orbslam3_aquarium_inwater.yaml")
     assert rig.size == (1440, 1080) and rig.left.K[0, 0] == pytest.approx(1061.90838)
     assert rig.right.K[1, 2] == pytest.approx(582.52751) and rig.left.D[0] == pytest.approx(-0.259389)
     # Stereo.T_c1_c2 is the right camera in the left's frame: camL2camR is its inverse
@@ -22,16 +22,16 @@ def test_orbslam3_pinhole_in_water(shared_calib):
 
 
 def test_orbslam3_rectified_and_orbslam2_without_raw_cameras(shared_calib):
-    rig = StereoRig.load(shared_calib / "gidobot_orbslam3_UW_lizard_island_rectified.yaml")
+    rig = load_rig(shared_calib / "gidobot_orbslam3_UW_lizard_island_rectified.yaml")
     assert rig.size == (1355, 1002) and np.allclose(rig.R, np.eye(3)) and np.allclose(rig.T, [-0.14182, 0, 0])
-    kitti = StereoRig.load(shared_calib / "orbslam2_stereo_KITTI00-02.yaml")
+    kitti = load_rig(shared_calib / "orbslam2_stereo_KITTI00-02.yaml")
     assert np.allclose(kitti.T, [-386.1448 / 718.856, 0, 0]) and not kitti.left.D.any()
 
 
 def test_orbslam2_and_sos_slam_files_of_one_rig_agree(shared_calib):
     """EuRoC's rig in two formats: ORB-SLAM2's rectification-based file and SOS-SLAM's DSO text."""
-    a = StereoRig.load(shared_calib / "orbslam2_stereo_EuRoC.yaml")
-    b = StereoRig.load(shared_calib / "sos_slam_euroc")
+    a = load_rig(shared_calib / "orbslam2_stereo_EuRoC.yaml")
+    b = load_rig(shared_calib / "sos_slam_euroc")
     for ca, cb in ((a.left, b.left), (a.right, b.right)):
         np.testing.assert_allclose(ca.K, cb.K, atol=0.02)  # DSO's relative intrinsics: 9 digits
         np.testing.assert_allclose(ca.D[:4], cb.D[:4], atol=1e-8)
@@ -39,10 +39,10 @@ def test_orbslam2_and_sos_slam_files_of_one_rig_agree(shared_calib):
 
 
 def test_dso_relative_intrinsics_match_the_same_rigs_kalibr_like_files(shared_calib):
-    rig = StereoRig.load(shared_calib / "dss_tara" / "camera0.txt")
+    rig = load_rig(shared_calib / "dss_tara" / "camera0.txt")
     assert rig.left.K[0, 0] == pytest.approx(722.6491712, abs=1e-3) and rig.left.K[0, 2] == pytest.approx(344.7175, abs=1e-3)
     assert rig.right.K[1, 2] == pytest.approx(219.36, abs=1e-2) and rig.T[0] == pytest.approx(-0.06143, abs=1e-4)
-    aqua = StereoRig.load(shared_calib / "sos_slam_aqua")
+    aqua = load_rig(shared_calib / "sos_slam_aqua")
     assert aqua.size == (800, 600) and np.allclose(aqua.T, [-0.0916, 0, 0]) and not aqua.left.D.any()
 
 
@@ -51,23 +51,23 @@ def test_malformed_slam_calibrations_name_file_and_field(tmp_path):
     orb.write_text("%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 500.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n"
                    "Camera.width: 640\nCamera.height: 480\n")  # fmt: skip
     with pytest.raises(CalibrationError, match=r"orb.yaml.*'Camera.bf'"):
-        StereoRig.load(orb)
+        load_rig(orb)
     orb.write_text(orb.read_text() + "Camera.bf: 45.0\nCamera.k1: -0.2\n")
     with pytest.raises(CalibrationError, match=r"'Camera.k1'.*rectified"):
-        StereoRig.load(orb)
+        load_rig(orb)
     orb.write_text(orb.read_text().replace("Camera.k1: -0.2\n", ""))
-    assert StereoRig.load(orb).T[0] == pytest.approx(-0.09)
+    assert load_rig(orb).T[0] == pytest.approx(-0.09)
     dso = tmp_path / "dso"
     dso.mkdir()
     (dso / "camera0.txt").write_text("RadTan 500 500 320 240 0.1 0.0 0.0\n640 480\ncrop\n640 480\n")
     (dso / "camera1.txt").write_text("Pinhole 500 500 320 240 0\n640 480\n")
     with pytest.raises(CalibrationError, match=r"camera0.txt.*'line 1': RadTan takes 8 numbers, got 7"):
-        StereoRig.load(dso)
+        load_rig(dso)
     (dso / "camera0.txt").write_text("Pinhole 500 500 320 240 0\n640 480\n")
     with pytest.raises(CalibrationError, match="no stereo extrinsics"):
-        StereoRig.load(dso)
+        load_rig(dso)
     (dso / "calib.yaml").write_text("T_cam1_cam0: [1, 0, 0, -0.1, 0, 1, 0, 0, 0, 0, 1, 0]\n")
     with pytest.raises(CalibrationError, match=r"calib.yaml.*'T_cam1_cam0': expected 16 numbers"):
-        StereoRig.load(dso)
+        load_rig(dso)
     (dso / "calib.yaml").write_text("T_cam1_cam0: [1, 0, 0, -0.1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n")
-    assert StereoRig.load(dso / "camera0.txt").T[0] == pytest.approx(-0.1)
+    assert load_rig(dso / "camera0.txt").T[0] == pytest.approx(-0.1)

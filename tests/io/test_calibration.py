@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from f2f_track import CalibrationError, StereoRig, triangulate
+from f2f_track.io import load_rig, save_rig
 from f2f_track.io.calibration import detect_format
 from f2f_track.sim.frames import project_stereo
 
@@ -28,17 +29,17 @@ def _points(rng):
 
 def _save_load(rig, fmt, tmp_path):
     if fmt == "ros":
-        rig.save(tmp_path / "l.yaml", "ros", right_path=tmp_path / "r.yaml")
-        return StereoRig.load(tmp_path / "l.yaml", tmp_path / "r.yaml")
+        save_rig(rig, tmp_path / "l.yaml", "ros", right_path=tmp_path / "r.yaml")
+        return load_rig(tmp_path / "l.yaml", tmp_path / "r.yaml")
     path = tmp_path / ("rig.xml" if fmt == "opencv-xml" else "rig.yaml")
-    rig.save(path, "opencv" if fmt.startswith("opencv") else fmt)
-    return StereoRig.load(path)
+    save_rig(rig, path, "opencv" if fmt.startswith("opencv") else fmt)
+    return load_rig(path)
 
 
 @pytest.mark.parametrize("name", ["aqua9_1600x1200", "paper_640x480", "wide6_1280x720"])
 @pytest.mark.parametrize("fmt", ["opencv", "opencv-xml", "ros", "kalibr"])
 def test_round_trip_keeps_parameters_and_triangulations(name, fmt, tmp_path, rng):
-    rig = StereoRig.load(CALIB / f"{name}.yaml")
+    rig = load_rig(CALIB / f"{name}.yaml")
     back = _save_load(rig, fmt, tmp_path)
     _same_parameters(rig, back)
     P = _points(rng)
@@ -48,9 +49,9 @@ def test_round_trip_keeps_parameters_and_triangulations(name, fmt, tmp_path, rng
 
 @pytest.mark.parametrize("name", ["aqua9_1600x1200", "paper_640x480", "wide6_1280x720"])
 def test_shipped_formats_agree(name):
-    a = StereoRig.load(CALIB / f"{name}.yaml")
-    _same_parameters(a, StereoRig.load(CALIB / f"{name}_left.ros.yaml", CALIB / f"{name}_right.ros.yaml"))
-    _same_parameters(a, StereoRig.load(CALIB / f"{name}.kalibr.yaml"))
+    a = load_rig(CALIB / f"{name}.yaml")
+    _same_parameters(a, load_rig(CALIB / f"{name}_left.ros.yaml", CALIB / f"{name}_right.ros.yaml"))
+    _same_parameters(a, load_rig(CALIB / f"{name}.kalibr.yaml"))
 
 
 def test_detect_format():
@@ -73,8 +74,8 @@ def test_opencv_sample_two_files_and_namings(tmp_path, paper_rig):
     fs.write("T", paper_rig.T[:, None])
     fs.release()
     with pytest.raises(CalibrationError, match="image size missing"):
-        StereoRig.load(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml")
-    rig = StereoRig.load(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml", image_size=(640, 480))
+        load_rig(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml")
+    rig = load_rig(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml", image_size=(640, 480))
     _same_parameters(rig, paper_rig)
 
 
@@ -88,7 +89,7 @@ def test_cameramatrix_naming(tmp_path, paper_rig):
         fs.write(k, v)
     fs.write("size", np.array([[640, 480]], dtype=np.float64))
     fs.release()
-    _same_parameters(StereoRig.load(tmp_path / "c.yaml"), paper_rig)
+    _same_parameters(load_rig(tmp_path / "c.yaml"), paper_rig)
 
 
 # ---- malformed files: each names its field -------------------------------------------------
@@ -126,7 +127,7 @@ def test_malformed_opencv_names_field(case, tmp_path):
     old, new, field = OPENCV_CASES[case]
     path = _edit_opencv(tmp_path, old, new)
     with pytest.raises(CalibrationError) as info:
-        StereoRig.load(path)
+        load_rig(path)
     assert info.value.field == field and str(path) in str(info.value)
 
 
@@ -152,7 +153,7 @@ def test_malformed_kalibr_names_field(case, tmp_path):
     edit, field, match = KALIBR_CASES[case]
     path = _edit_yaml(tmp_path, "paper_640x480.kalibr.yaml", edit)
     with pytest.raises(CalibrationError, match=match) as info:
-        StereoRig.load(path)
+        load_rig(path)
     assert info.value.field == field and info.value.source == str(path)
 
 
@@ -173,21 +174,21 @@ def test_malformed_ros_names_field(case, tmp_path):
     bad = _edit_yaml(tmp_path, (left if side == "left" else right).name, edit)
     paths = (bad, right) if side == "left" else (left, bad)
     with pytest.raises(CalibrationError) as info:
-        StereoRig.load(*paths)
+        load_rig(*paths)
     assert info.value.field == field and info.value.source == str(bad)
 
 
 def test_unreadable_and_unrecognised_files(tmp_path):
     with pytest.raises(CalibrationError, match="cannot read"):
-        StereoRig.load(tmp_path / "nope.yaml")
+        load_rig(tmp_path / "nope.yaml")
     (tmp_path / "x.yaml").write_text("foo: 1\nbar: [1, 2]\n")
     with pytest.raises(CalibrationError, match="unrecognised calibration format"):
-        StereoRig.load(tmp_path / "x.yaml")
+        load_rig(tmp_path / "x.yaml")
     (tmp_path / "y.yaml").write_text("cam0: [unclosed\n")
     with pytest.raises(CalibrationError, match="not valid YAML"):
-        StereoRig.load(tmp_path / "y.yaml")
+        load_rig(tmp_path / "y.yaml")
     with pytest.raises(CalibrationError, match="right camera's file"):
-        StereoRig.load(CALIB / "paper_640x480_left.ros.yaml")
+        load_rig(CALIB / "paper_640x480_left.ros.yaml")
 
 
 def test_writers_refuse_what_the_format_cannot_hold(tmp_path, paper_rig):
@@ -196,9 +197,9 @@ def test_writers_refuse_what_the_format_cannot_hold(tmp_path, paper_rig):
     cam = Camera(paper_rig.left.K, [-0.28, 0.09, 0, 0, 0.01], paper_rig.size)
     rig = StereoRig(cam, cam, paper_rig.R, paper_rig.T)
     with pytest.raises(CalibrationError, match="k1, k2, p1, p2"):
-        rig.save(tmp_path / "k.yaml", "kalibr")
+        save_rig(rig, tmp_path / "k.yaml", "kalibr")
     with pytest.raises(ValueError, match="format must be one of"):
-        rig.save(tmp_path / "k.yaml", "matlab")
+        save_rig(rig, tmp_path / "k.yaml", "matlab")
 
 
 # ---- real underwater calibrations (../shared) --------------------------------------------
@@ -212,7 +213,7 @@ REAL = {
 
 @pytest.mark.parametrize(("name", "baseline_m"), REAL.items())
 def test_real_kalibr_rigs(shared_calib, name, baseline_m, rng):
-    rig = StereoRig.load(shared_calib / name)
+    rig = load_rig(shared_calib / name)
     assert rig.baseline_m == pytest.approx(baseline_m, abs=5e-4)
     P = _points(rng) * [0.5, 0.3, 1.0]
     left, right = project_stereo(rig, P)
@@ -224,7 +225,7 @@ def test_real_kalibr_rigs(shared_calib, name, baseline_m, rng):
 def test_real_ros_pair_with_rectifying_rotation(shared_calib, tmp_path, rng):
     left_path = shared_calib / "irvlab_aqua_camera_front_left_rosinfo.yaml"
     right_path = shared_calib / "irvlab_aqua_camera_front_right_rosinfo.yaml"
-    rig = StereoRig.load(left_path, right_path)
+    rig = load_rig(left_path, right_path)
     assert rig.baseline_m == pytest.approx(132.0558137537233 / 1445.783185870891, rel=1e-12)
     # OpenCV's stereoRectify on the recovered R, T reproduces the file's rectifying rotations
     R1 = np.reshape(yaml.safe_load(left_path.read_text())["rectification_matrix"]["data"], (3, 3))
@@ -240,11 +241,11 @@ def test_real_ros_pair_with_rectifying_rotation(shared_calib, tmp_path, rng):
 
 def test_real_mono_camchain_is_rejected(shared_calib):
     with pytest.raises(CalibrationError, match="not a stereo rig"):
-        StereoRig.load(shared_calib / "irvlab_loco_left_mono_camchain.yaml")
+        load_rig(shared_calib / "irvlab_loco_left_mono_camchain.yaml")
 
 
 def test_real_files_are_not_modified(shared_calib, tmp_path):
     copy = tmp_path / "c.yaml"
     shutil.copy(shared_calib / "irvlab_hydroeye_zedm_camchain.yaml", copy)
-    StereoRig.load(copy)
+    load_rig(copy)
     assert copy.read_bytes() == (shared_calib / "irvlab_hydroeye_zedm_camchain.yaml").read_bytes()

@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-from f2f_track import CalibrationError, StereoRig
+from f2f_track import CalibrationError
+from f2f_track.io import load_rig
 
 from ..conftest import CALIB
 
@@ -48,7 +49,7 @@ def test_each_bad_file_is_a_calibration_error_naming_file_and_field(tmp_path, te
     path.write_text(text)
     t0 = time.perf_counter()
     with pytest.raises(CalibrationError, match=match) as info:
-        StereoRig.load(path)
+        load_rig(path)
     assert "bad.yaml" in str(info.value) and time.perf_counter() - t0 < 1.0
 
 
@@ -56,4 +57,4 @@ def test_each_bad_file_is_a_calibration_error_naming_file_and_field(tmp_path, te
 def test_a_kalibr_file_with_a_header_or_a_comment_still_loads(tmp_path, prefix):
     path = tmp_path / "camchain.yaml"
     path.write_text(prefix + KAL)
-    assert StereoRig.load(path) == StereoRig.load(CALIB / "paper_640x480.kalibr.yaml")
+    assert load_rig(path) == load_rig(CALIB / "paper_640x480.kalibr.yaml")

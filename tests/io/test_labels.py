@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from f2f_track.detector_eval import PersonResult, clear_people, score
+from f2f_track.app.detector_eval import PersonResult, clear_people, score
 from f2f_track.errors import LogFormatError
 from f2f_track.io.labels import read_coco_keypoints
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from f2f_track import OutputError
-from f2f_track.cli import main
+from f2f_track.app.cli import main
 from f2f_track.io.log import LogWriter, read_log
 from f2f_track.io.outputs import PARTIAL_MARK, atomic_text, check_outputs
 from f2f_track.io.tum import write_tum
@@ -99,7 +99,7 @@ def test_import_dlc_refuses_an_output_that_is_an_input(tmp_path, capsys):
 
 
 def test_ctrl_c_is_one_line_and_exit_130(monkeypatch, capsys, tmp_path):
-    import f2f_track.cli as cli
+    import f2f_track.app.cli as cli
 
     def interrupted(args):
         raise KeyboardInterrupt
@@ -149,7 +149,7 @@ def test_a_killed_simulate_keeps_the_previous_log(tmp_path):
     assert main(["simulate", "station_keeping", "--duration-s", "2", "--out", str(tmp_path)]) == 0
     log = tmp_path / "station_keeping.jsonl"
     before = log.read_bytes()
-    proc = subprocess.Popen([sys.executable, "-m", "f2f_track.cli", "simulate", "station_keeping", "--duration-s",
+    proc = subprocess.Popen([sys.executable, "-m", "f2f_track.app.cli", "simulate", "station_keeping", "--duration-s",
                              "4000", "--out", str(tmp_path), "--force"], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)  # fmt: skip
     time.sleep(3.0)

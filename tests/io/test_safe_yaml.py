@@ -7,8 +7,9 @@ import time
 import pytest
 import yaml
 
-from f2f_track import CalibrationError, StereoRig
+from f2f_track import CalibrationError
 from f2f_track.errors import DetectorError, LogFormatError
+from f2f_track.io import load_rig
 from f2f_track.io.deeplabcut import parse_bodypart_map
 from f2f_track.io.safe_yaml import MAX_YAML_BYTES, load_yaml
 
@@ -45,7 +46,7 @@ def test_each_reader_names_the_file(tmp_path):
     bomb.write_text("image_width: 640\n" + _bomb(8))
     t0 = time.perf_counter()
     with pytest.raises(CalibrationError, match=r"bomb.yaml.*alias bomb"):
-        StereoRig.load(bomb)
+        load_rig(bomb)
     assert time.perf_counter() - t0 < 1.0
     with pytest.raises(LogFormatError, match=r"bomb.yaml: cannot read the bodypart map .*alias bomb"):
         parse_bodypart_map(str(bomb))

@@ -89,7 +89,7 @@ def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig
 
 
 def test_servo_verdicts_compare_each_run_with_its_perfect_perception_run():
-    from f2f_track.bench import ServoRow, servo_verdicts
+    from f2f_track.app.bench import ServoRow, servo_verdicts
     from f2f_track.sim.servo import ServoSummary
 
     def row(method, frac, oov, cm="none"):

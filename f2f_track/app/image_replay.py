@@ -1,7 +1,6 @@
 """From stereo images to a log: detect keypoints in both views, track, write the log and overlays.
 
-Sources of stereo frames (:class:`StereoFrame`): two image folders (paired in sorted file-name
-order), two videos (paired frame by frame), or a ROS 1 / ROS 2 bag (:mod:`f2f_track.io.bag`).
+The frames come from :mod:`f2f_track.io.images` (folders, videos) or :mod:`f2f_track.ros.bag`.
 Every frame's images must have the rig's image size. :func:`track_images` runs the detector and
 the tracker and writes the log format of :mod:`f2f_track.io.log` (so ``f2f-track replay``
 evaluates it), and, on request, overlay PNGs with the keypoints, the setpoint and the status.
@@ -10,8 +9,7 @@ evaluates it), and, on request, overlay PNGs with the keypoints, the setpoint an
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -25,91 +23,7 @@ from f2f_track.io.tum import write_tum
 from f2f_track.rig import StereoRig
 from f2f_track.tracker import Tracker
 
-__all__ = ["IMAGE_SUFFIXES", "StereoFrame", "folder_pairs", "video_pairs", "track_images", "draw_overlay"]
-
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm")
-
-
-@dataclass(frozen=True)
-class StereoFrame:
-    """One stereo frame: time (s), both images (H, W, 3) uint8 BGR, where they came from, and the
-    exact stamp in nanoseconds where there is one (a bag's: a float of seconds since 1970 keeps
-    only a quarter of a microsecond)."""
-
-    t_s: float
-    left: np.ndarray
-    right: np.ndarray
-    source: tuple[str, str]
-    stamp_ns: int | None = None
-
-
-#: How JPEG and PNG files begin and end; OpenCV decodes a truncated file silently (the rest grey).
-_MARKERS = ((b"\xff\xd8\xff", b"\xff\xd9"), (b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"))
-
-
-def _truncated(path: Path) -> bool:
-    """A JPEG or PNG (by its first bytes) without its end-of-image marker."""
-    try:
-        with open(path, "rb") as f:
-            head = f.read(8)
-            f.seek(max(0, path.stat().st_size - 64))
-            tail = f.read()
-    except OSError as exc:
-        raise ImageError(f"{path}: cannot read ({exc})") from None
-    return any(head.startswith(start) and end not in tail for start, end in _MARKERS)
-
-
-def _read(path: Path) -> np.ndarray:
-    if _truncated(path):
-        raise ImageError(f"{path}: truncated (no end-of-image marker); not decoding a partial picture")
-    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if img is None:
-        raise ImageError(f"{path}: cannot read as an image")
-    return img
-
-
-def _images(folder: Path) -> list[Path]:
-    if not folder.is_dir():
-        raise ImageError(f"{folder}: not a folder of images")
-    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
-    if not files:
-        raise ImageError(f"{folder}: no images ({', '.join(IMAGE_SUFFIXES)})")
-    return files
-
-
-def folder_pairs(left_dir, right_dir, rate_hz: float = 15.0, timestamps=None) -> Iterator[StereoFrame]:
-    """Pairs of images from two folders in sorted file-name order; times from ``rate_hz`` or one
-    per pair from ``timestamps`` (an array). Raises ImageError for unequal counts."""
-    left, right = _images(Path(left_dir)), _images(Path(right_dir))
-    if len(left) != len(right):
-        raise ImageError(f"{left_dir} has {len(left)} images, {right_dir} {len(right)}: they must pair one to one")
-    t = np.arange(len(left)) / rate_hz if timestamps is None else np.asarray(timestamps, dtype=np.float64)
-    if t.size != len(left):
-        raise ImageError(f"{t.size} timestamps for {len(left)} image pairs")
-    for j, (lp, rp) in enumerate(zip(left, right, strict=True)):
-        yield StereoFrame(float(t[j]), _read(lp), _read(rp), (str(lp), str(rp)))
-
-
-def video_pairs(left_video, right_video, rate_hz: float | None = None) -> Iterator[StereoFrame]:
-    """Frames of two videos, paired frame by frame; times from the left video's frame rate (or
-    ``rate_hz``). Stops at the shorter video."""
-    caps = [cv2.VideoCapture(str(v)) for v in (left_video, right_video)]
-    for cap, v in zip(caps, (left_video, right_video), strict=True):
-        if not cap.isOpened():
-            raise ImageError(f"{v}: cannot open as a video")
-    fps = rate_hz or caps[0].get(cv2.CAP_PROP_FPS) or 15.0
-    j = 0
-    try:
-        while True:
-            ok_l, left = caps[0].read()
-            ok_r, right = caps[1].read()
-            if not (ok_l and ok_r):
-                return
-            yield StereoFrame(j / fps, left, right, (f"{left_video}#{j}", f"{right_video}#{j}"))
-            j += 1
-    finally:
-        for cap in caps:
-            cap.release()
+__all__ = ["track_images", "draw_overlay"]
 
 
 _DETECTED, _BELOW, _SETPOINT, _FEATURE = (0, 255, 0), (128, 128, 128), (0, 200, 255), (255, 80, 0)
@@ -162,7 +76,7 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
     """Detect, track and log every frame of ``frames`` (an iterable of :class:`StereoFrame`):
     the detections and the tracker's estimate with its IBVS step (the log's ``estimate``,
     docs/log_format.md); ``tum_path``: also the estimated ``body2cam`` as a TUM trajectory;
-    ``result_bag`` (a :class:`~f2f_track.io.bag.ResultBag`): also as ROS 2 messages.
+    ``result_bag`` (a :class:`~f2f_track.ros.bag.ResultBag`): also as ROS 2 messages.
 
     Overlays (:func:`draw_overlay`) go to ``overlay_dir`` as PNGs and/or to ``overlay_video``
     (Motion-JPEG AVI at ``video_fps``). Returns counts: ``frames``, ``estimates`` and the

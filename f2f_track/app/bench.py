@@ -155,7 +155,7 @@ class AccuracyRow:
 def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standoff_m: float = 2.0) -> list[AccuracyRow]:
     """All scenarios of :data:`~f2f_track.sim.scenarios.SCENARIOS` with the default detector
     model (outliers, swaps, dropouts, occlusion) at each noise level; the tracker also in batch."""
-    from f2f_track.evaluation import METHODS, run_method, summarize
+    from f2f_track.app.evaluation import METHODS, run_method, summarize
 
     rows = []
     for sigma in sigmas_px:
@@ -188,7 +188,7 @@ def bench_causal_bound(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, sta
                        every_s: float = 1.0) -> list[CausalBoundRow]:  # fmt: skip
     """How far the causal tracker is from the best estimate its model allows without later
     frames, and how far that is from the whole log's batch solution (which sees the future)."""
-    from f2f_track.evaluation import make_method
+    from f2f_track.methods import make_method
     from f2f_track.metrics import summed_setpoint_error_px
 
     rows = []
@@ -275,11 +275,11 @@ def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("c
     JSON or DeepLabCut labelled-data CSV files, :func:`~f2f_track.io.labels.read_labels`;
     ``images`` the folder of each, by default beside it or DeepLabCut's project folder), through each underwater look
     of :data:`~f2f_track.sim.render.WATER_LOOKS` and the ``preprocess`` of
-    :data:`~f2f_track.detector_eval.PREPROCESS`. One row per (model, look): the
-    :class:`~f2f_track.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
+    :data:`~f2f_track.app.detector_eval.PREPROCESS`. One row per (model, look): the
+    :class:`~f2f_track.app.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
     ``pcutoff`` used (the card's) and ``preprocess``."""
+    from f2f_track.app.detector_eval import detect_people, score
     from f2f_track.detect import KeypointDetector
-    from f2f_track.detector_eval import detect_people, score
     from f2f_track.imaging import PREPROCESS
     from f2f_track.io.labels import read_labels
     from f2f_track.sim.render import underwater_look
@@ -390,7 +390,7 @@ def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", 
                                               "prone_facing"), sigmas_px=(2.0, 10.0), seed: int = 1,
                 standoff_m: float = 2.0, duration_s: float = 30.0) -> list[MocapRow]:  # fmt: skip
     """Every take (BVH paths) x pose x noise level through :func:`f2f_track.sim.mocap.mocap_scenario`."""
-    from f2f_track.evaluation import METHODS, rigid_floor_errors, run_method, summarize
+    from f2f_track.app.evaluation import METHODS, rigid_floor_errors, run_method, summarize
     from f2f_track.io.bvh import read_bvh
     from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 

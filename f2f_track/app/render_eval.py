@@ -2,7 +2,7 @@
 
 :func:`detect_dive` renders every frame of a simulated dive (:func:`f2f_track.sim.scenes.scenario_frames`),
 runs the detector on both views and returns a :class:`~f2f_track.io.log.Log` carrying the dive's
-true body frames and shapes, so :func:`f2f_track.replay.replay` scores the tracker, the Kalman
+true body frames and shapes, so :func:`f2f_track.app.replay.replay` scores the tracker, the Kalman
 baseline and the per-frame method on what the detector actually found.
 """
 

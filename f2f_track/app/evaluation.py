@@ -7,26 +7,19 @@ frames after ``settle_s`` (the first second by default).
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from f2f_track.errors import KeypointError
-from f2f_track.kalman import KalmanBaseline
+from f2f_track.methods import METHODS, make_method, rejected_count
 from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
-from f2f_track.per_frame import per_frame_setpoint
 from f2f_track.rig import StereoRig
 from f2f_track.sim.scenarios import Scenario
-from f2f_track.tracker import Tracker
 
 __all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize",
            "rigid_floor_errors"]
 
-log = logging.getLogger(__name__)
-
-METHODS = ("tracker", "kalman", "per-frame")
 
 
 @dataclass(frozen=True)
@@ -59,39 +52,6 @@ class Summary:
     latency_p99_ms: float
     rejected: int = 0
     frames_per_s: float = float("nan")
-
-
-class _PerFrame:
-    """The published per-frame method behind the trackers' interface; a frame whose arrays are
-    malformed is counted and logged (the method itself raises)."""
-
-    def __init__(self, rig, standoff_m):
-        self.rig, self.standoff_m = rig, standoff_m
-        self.rejected = 0
-
-    def update(self, t_s, left, right):
-        try:
-            return per_frame_setpoint(self.rig, left, right, self.standoff_m, t_s=t_s)
-        except KeypointError as exc:
-            self.rejected += 1
-            log.warning("per-frame: frame at t=%s rejected: %s", t_s, exc)
-            return None
-
-
-def _rejected(model) -> int:
-    gate = getattr(model, "gate", None)
-    return int(sum(gate.rejected.values())) if gate is not None else int(model.rejected)
-
-
-def make_method(method: str, rig: StereoRig, standoff_m: float = 2.0, sigma_px: float = 10.0, **config):
-    """A fresh estimator of ``method`` (one of :data:`METHODS`) with ``update(t_s, left, right)``."""
-    if method == "tracker":
-        return Tracker(rig, standoff_m=standoff_m, sigma_px=sigma_px, **config)
-    if method == "kalman":
-        return KalmanBaseline(rig, standoff_m=standoff_m, sigma_px=sigma_px)
-    if method == "per-frame":
-        return _PerFrame(rig, standoff_m)
-    raise ValueError(f"method must be one of {METHODS}, got {method!r}")
 
 
 def run_method(method: str, scenario: Scenario, standoff_m: float = 2.0, sigma_px: float = 10.0, batch: bool = False,
@@ -142,7 +102,7 @@ def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth
             estimates[j] = est
         status[j] = est.status
         _score(est, j, truth, truth_body2cam, err, rot, pos)
-    rejected = _rejected(model)
+    rejected = rejected_count(model)
     t_s = np.asarray(t_s, dtype=np.float64)
     offline = _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) if batch else None
     return FrameMetrics(method, t_s, err, rot, pos, status, lat, rejected,

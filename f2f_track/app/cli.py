@@ -13,6 +13,7 @@ import numpy as np
 
 from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL
 from f2f_track.errors import F2FError
+from f2f_track.io import load_rig
 from f2f_track.io.outputs import atomic_image, atomic_text, check_output_folder, check_outputs
 
 __all__ = ["main"]
@@ -64,10 +65,9 @@ class _Progress:
 
 def _load_rig(paths):
     """The rig of ``--rig``: one file, or a ROS camera_info pair (left, right)."""
-    from f2f_track.demo import DEFAULT_RIG
-    from f2f_track.rig import StereoRig
+    from f2f_track.app.demo import DEFAULT_RIG
 
-    return StereoRig.load(*(paths or [DEFAULT_RIG]))
+    return load_rig(*(paths or [DEFAULT_RIG]))
 
 
 def _print_unlabelled(report) -> None:
@@ -113,7 +113,7 @@ def _print_replay(report) -> None:
 
 
 def _replay_one(log, rig, args, out_dir) -> None:
-    from f2f_track.replay import read_reference, replay, write_outputs
+    from f2f_track.app.replay import read_reference, replay, write_outputs
 
     reference = read_reference(args.reference) if getattr(args, "reference", None) else None
     bar = _Progress(min_total=1000)
@@ -126,10 +126,10 @@ def _replay_one(log, rig, args, out_dir) -> None:
 
 
 def _check_replay_outputs(args, out_dir, inputs) -> None:
-    from f2f_track.replay import output_names
+    from f2f_track.app.replay import output_names
 
     if out_dir is not None and not getattr(args, "no_plots", False):
-        from f2f_track.plots import require
+        from f2f_track.app.plots import require
 
         require()
     if out_dir is not None:
@@ -208,7 +208,7 @@ def _simulate(args) -> None:
 
 
 def _table1(args) -> None:
-    from f2f_track.table1 import DISTANCES_M, PAPER_POSES, run_table1
+    from f2f_track.app.table1 import DISTANCES_M, PAPER_POSES, run_table1
 
     rig = _load_rig(args.rig)
     cells = run_table1(rig, args.sigma_px, args.frames, standoff_m=args.standoff_m, seed=args.seed)
@@ -230,9 +230,10 @@ def _table1(args) -> None:
 
 
 def _track(args) -> None:
+    from f2f_track.app.image_replay import track_images
     from f2f_track.detect import KeypointDetector
     from f2f_track.errors import ImageError
-    from f2f_track.image_replay import folder_pairs, track_images, video_pairs
+    from f2f_track.io.images import folder_pairs, video_pairs
     from f2f_track.tracker import Tracker
 
     check_output_folder(args.out, ["log.jsonl", "tracker.tum"], [args.left, args.right, args.bag, args.model],
@@ -243,7 +244,7 @@ def _track(args) -> None:
             raise ImageError("--out-bag needs --bag")
         check_outputs([args.out_bag], [args.bag], args.force)
     if args.bag is not None:
-        from f2f_track.io.bag import BagPairs, info_topic, rig_from_bag
+        from f2f_track.ros.bag import BagPairs, info_topic, rig_from_bag
 
         if not (args.left_topic and args.right_topic):
             raise ImageError("--bag needs --left-topic and --right-topic")
@@ -264,7 +265,7 @@ def _track(args) -> None:
     log_path = args.out / "log.jsonl"
     result_bag = contextlib.nullcontext()
     if args.out_bag is not None:
-        from f2f_track.io.bag import ResultBag
+        from f2f_track.ros.bag import ResultBag
         from f2f_track.ros import RosFrames
 
         cam2vehicle = np.eye(4) if args.cam2vehicle is None else np.reshape(args.cam2vehicle, (4, 4))
@@ -288,10 +289,10 @@ def _track(args) -> None:
 def _demo_images(args) -> None:
     import dataclasses
 
+    from f2f_track.app.image_replay import draw_overlay
+    from f2f_track.app.render_eval import detect_dive
     from f2f_track.detect import KeypointDetector
-    from f2f_track.image_replay import draw_overlay
     from f2f_track.io.log import write_log
-    from f2f_track.render_eval import detect_dive
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
     from f2f_track.tracker import Tracker
@@ -327,7 +328,7 @@ def _demo_images(args) -> None:
 
 
 def _demo(args) -> None:
-    from f2f_track.demo import DEMO_LOGS
+    from f2f_track.app.demo import DEMO_LOGS
     from f2f_track.io.log import read_log
 
     if args.images:
@@ -344,7 +345,7 @@ def _demo(args) -> None:
 
 
 def _bench(args) -> None:
-    from f2f_track.bench import bench_tracker
+    from f2f_track.app.bench import bench_tracker
 
     rig = _load_rig(args.rig)
     total = int(args.duration_s * args.rate_hz)
@@ -364,7 +365,7 @@ def _bench(args) -> None:
 
 
 def _bench_mocap(args, rig) -> None:
-    from f2f_track.bench import bench_mocap
+    from f2f_track.app.bench import bench_mocap
     from f2f_track.io.bvh import read_bvh
 
     for path in args.bvh:  # a bad take fails before the table starts
@@ -388,7 +389,7 @@ def _bench_mocap(args, rig) -> None:
 
 
 def _bench_accuracy(args) -> None:
-    from f2f_track.bench import bench_accuracy
+    from f2f_track.app.bench import bench_accuracy
 
     rig = _load_rig(args.rig)
     if args.bvh:
@@ -409,7 +410,7 @@ def _bench_accuracy(args) -> None:
               f"std {pf.err_std_px / t.err_std_px:.1f}x; tracker causal/batch median "
               f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
     if args.causal_bound:
-        from f2f_track.bench import bench_causal_bound
+        from f2f_track.app.bench import bench_causal_bound
 
         print("\ncausal bound: at frames sampled once a second after the first, the causal tracker, each frame")
         print("re-solved in batch from the frames up to it (the best the model allows without later frames),")
@@ -425,7 +426,7 @@ def _bench_accuracy(args) -> None:
 def _bench_detector(args) -> None:
     if args.labels:
         return _bench_detector_labels(args)
-    from f2f_track.bench import bench_detector
+    from f2f_track.app.bench import bench_detector
 
     rig = _load_rig(args.rig)
     for model in args.model or [None]:
@@ -440,7 +441,7 @@ def _bench_detector(args) -> None:
 def _bench_detector_labels(args) -> None:
     import json
 
-    from f2f_track.bench import bench_detector_labels
+    from f2f_track.app.bench import bench_detector_labels
     from f2f_track.errors import LogFormatError
     from f2f_track.io.deeplabcut import parse_bodypart_map
     from f2f_track.keypoints import KEYPOINTS
@@ -510,7 +511,7 @@ def _servo(args) -> None:
     from f2f_track.sim.servo import run_servo, summarize_servo
 
     if args.out is not None:
-        from f2f_track.plots import require
+        from f2f_track.app.plots import require
 
         require()
         check_output_folder(args.out, ["servo.json", "trajectory.png", "servo_errors.png", "servo_status.png"],
@@ -544,7 +545,7 @@ def _servo(args) -> None:
         summaries[name] = summarize_servo(run)
         print(_servo_line(run.method, run.spec.camera_motion, summaries[name]))
     if args.out is not None:
-        from f2f_track.plots import servo_figures
+        from f2f_track.app.plots import servo_figures
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_text(args.out / "servo.json", json.dumps({n: vars(s) for n, s in summaries.items()}, indent=1))
@@ -606,8 +607,7 @@ def _usage_error(message: str):
 def _bench_servo(args) -> None:
     import json
 
-    from f2f_track.bench import bench_servo
-    from f2f_track.rig import StereoRig
+    from f2f_track.app.bench import bench_servo
     from f2f_track.sim.servo import ServoSpec
 
     try:  # every pose and the duration checked before the first of many runs
@@ -619,7 +619,7 @@ def _bench_servo(args) -> None:
 
     rigs = {}
     for paths in args.rig or [[Path(_default_rig())]]:
-        rigs[Path(paths[0]).stem] = StereoRig.load(*paths)
+        rigs[Path(paths[0]).stem] = load_rig(*paths)
     methods = ("perfect", "tracker", "kalman", "per-frame")
     n_total = len(rigs) * len(args.poses) * len(args.motions) * len(args.sigma_px) * (3 + len(args.camera_motion))
     bar = _Progress()
@@ -644,7 +644,7 @@ def _bench_servo(args) -> None:
     print("\nagainst the perfect-perception run of the same rig, pose, motion and noise: converged (face to face")
     print(">= 90 % of the second half) where it converged; face-to-face fraction within 10 % of its; frames out of")
     print("view beyond its own + 2 % of the frames; the closest approach")
-    from f2f_track.bench import servo_verdicts
+    from f2f_track.app.bench import servo_verdicts
 
     for v in servo_verdicts(rows, [("tracker", c) for c in args.camera_motion] + [("kalman", "none"),
                                                                                   ("per-frame", "none")]):  # fmt: skip
@@ -673,7 +673,7 @@ def _bench_servo(args) -> None:
 
 
 def _default_rig():
-    from f2f_track.demo import DEFAULT_RIG
+    from f2f_track.app.demo import DEFAULT_RIG
 
     return DEFAULT_RIG
 
@@ -756,7 +756,7 @@ class _RigPaths(argparse.Action):
 
 
 def _add_replay_options(parser: argparse.ArgumentParser) -> None:
-    from f2f_track.evaluation import METHODS
+    from f2f_track.methods import METHODS
 
     parser.add_argument("--method", dest="methods", choices=(*METHODS, "all"), default="all",
                         help="which method to run (default: all, side by side)")  # fmt: skip
@@ -961,7 +961,7 @@ def main(argv: list[str] | None = None) -> int:
         level=logging.DEBUG if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
     )
     if getattr(args, "methods", None) is not None:
-        from f2f_track.evaluation import METHODS
+        from f2f_track.methods import METHODS
 
         args.methods = METHODS if args.methods == "all" else (args.methods,)
     try:

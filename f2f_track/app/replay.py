@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.app.evaluation import METHODS, FrameMetrics, Summary, evaluate, rigid_floor_errors, summarize
 from f2f_track.errors import LogFormatError
-from f2f_track.evaluation import METHODS, FrameMetrics, Summary, evaluate, rigid_floor_errors, summarize
 from f2f_track.io.log import Log
 from f2f_track.io.outputs import atomic_text
 from f2f_track.io.tum import write_tum
@@ -213,7 +213,7 @@ def output_names(methods, plots: bool = True) -> list[str]:
 
 def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots: bool = True) -> list[Path]:
     """``metrics.json``, one TUM trajectory per method (``<method>.tum``, body2cam) and, with
-    ``plots``, the PNG figures of :mod:`f2f_track.plots`. Returns the paths written."""
+    ``plots``, the PNG figures of :mod:`f2f_track.app.plots`. Returns the paths written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "metrics.json"]
@@ -227,7 +227,7 @@ def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots
         write_tum(path, m.t_s, T, comment=f"f2f_track {name} on {report.source}")
         written.append(path)
     if plots:
-        from f2f_track import plots as P
+        from f2f_track.app import plots as P
 
         written += P.replay_figures(report, log, rig, out, error=report.scored)
     return written

@@ -21,7 +21,7 @@ __all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic"]
 
 
 class BagPairs:
-    """Iterate :class:`~f2f_track.image_replay.StereoFrame` of a bag's two image topics.
+    """Iterate :class:`~f2f_track.app.image_replay.StereoFrame` of a bag's two image topics.
 
     Parameters
     ----------
@@ -63,7 +63,7 @@ class BagPairs:
         return out
 
     def __iter__(self) -> Iterator:
-        from f2f_track.image_replay import StereoFrame
+        from f2f_track.io.images import StereoFrame
 
         reader = _open(self.path)
         try:
@@ -107,7 +107,7 @@ def rig_from_bag(path, left_info: str, right_info: str):
     """The rig of the first ``sensor_msgs/CameraInfo`` on each of the two topics
     (:func:`f2f_track.ros.rig_from_camera_info`). Raises ImageError for a missing topic,
     CalibrationError for an unusable calibration (naming the bag and topic)."""
-    from f2f_track.ros import rig_from_camera_info
+    from f2f_track.ros.messages import rig_from_camera_info
 
     path = Path(path)
     reader = _open(path)
@@ -136,7 +136,7 @@ class ResultBag(CommitOnSuccess):
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         from f2f_track.io.outputs import _refuse_link
-        from f2f_track.ros import TOPICS, RosFrames, typestore
+        from f2f_track.ros.messages import TOPICS, RosFrames, typestore
 
         self.path = Path(path)
         _refuse_link(self.path)
@@ -154,7 +154,7 @@ class ResultBag(CommitOnSuccess):
         self.counts = dict.fromkeys(TOPICS, 0)
 
     def write(self, t_ns: int, estimate, command) -> None:
-        from f2f_track.ros import result_messages
+        from f2f_track.ros.messages import result_messages
 
         for name, msg in result_messages(self.ts, t_ns, estimate, command, self.frames).items():
             self._writer.write(self._conns[name], int(t_ns), self.ts.serialize_cdr(msg, msg.__msgtype__))
