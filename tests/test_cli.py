@@ -273,7 +273,8 @@ def test_progress_ends_at_the_total_and_writes_whole_lines_when_redirected():
     for j in range(0, 148, 30):
         bar("rendered", j, 148)
     bar.end()
-    assert tty.getvalue().count("\r") == 6 and tty.getvalue().endswith("148/148 frames\n")
+    shown = tty.getvalue()  # tqdm's bar, redrawn in place, closed at the total
+    assert "\r" in shown and "rendered" in shown and "148/148" in shown.splitlines()[-1] and shown.endswith("\n")
 
 
 def test_without_matplotlib_the_figures_are_refused_before_the_run_and_no_plots_works(sim_log, tmp_path, capsys,

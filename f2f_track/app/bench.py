@@ -17,6 +17,7 @@ from pathlib import Path
 import gtsam
 import numpy as np
 
+from f2f_track.app.parallel import SERIAL, run_tasks
 from f2f_track.graph import keys, noise
 from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
@@ -152,22 +153,27 @@ class AccuracyRow:
     batch_median_px: float
 
 
-def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standoff_m: float = 2.0) -> list[AccuracyRow]:
-    """All scenarios of :data:`~f2f_track.sim.scenarios.SCENARIOS` with the default detector
-    model (outliers, swaps, dropouts, occlusion) at each noise level; the tracker also in batch."""
+def accuracy_row(rig: StereoRig, name: str, sigma: float, seed: int = 1, standoff_m: float = 2.0) -> AccuracyRow:
+    """One cell of :func:`bench_accuracy`: scenario ``name`` at noise ``sigma``, every method."""
     from f2f_track.app.evaluation import METHODS, run_method, summarize
 
-    rows = []
-    for sigma in sigmas_px:
-        for name in SCENARIOS:
-            detector = DetectorModel(sigma_px=sigma)
-            sc = make_scenario(name, rig, detector, seed=seed)
-            sigma_rig = detector.sigma_at(rig.size[0])
-            runs = {m: run_method(m, sc, standoff_m, sigma_rig, batch=(m == "tracker")) for m in METHODS}
-            b = runs["tracker"].batch.setpoint_err_px[sc.t_s >= 1.0]
-            rows.append(AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS),
-                                    float(np.median(b[np.isfinite(b)]))))  # fmt: skip
-    return rows
+    detector = DetectorModel(sigma_px=sigma)
+    sc = make_scenario(name, rig, detector, seed=seed)
+    sigma_rig = detector.sigma_at(rig.size[0])
+    runs = {m: run_method(m, sc, standoff_m, sigma_rig, batch=(m == "tracker")) for m in METHODS}
+    b = runs["tracker"].batch.setpoint_err_px[sc.t_s >= 1.0]
+    return AccuracyRow(name, sigma, tuple(summarize(runs[m]) for m in METHODS), float(np.median(b[np.isfinite(b)])))
+
+
+def bench_accuracy(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, standoff_m: float = 2.0,
+                   scheduler: str | None = SERIAL, workers: int | None = None,
+                   progress=None) -> list[AccuracyRow]:  # fmt: skip
+    """All scenarios of :data:`~f2f_track.sim.scenarios.SCENARIOS` with the default detector
+    model (outliers, swaps, dropouts, occlusion) at each noise level; the tracker also in batch.
+    The cells run on ``scheduler`` (:func:`f2f_track.app.parallel.run_tasks`); the rows are the
+    same whichever it is, in this order."""
+    cells = [(rig, name, sigma, seed, standoff_m) for sigma in sigmas_px for name in SCENARIOS]
+    return run_tasks(accuracy_row, cells, [f"{c[1]} at {c[2]:g} px" for c in cells], scheduler, workers, progress)
 
 
 @dataclass(frozen=True)
@@ -315,28 +321,30 @@ class ServoRow:
     summary: object  # f2f_track.sim.servo.ServoSummary
 
 
-def bench_servo(rigs: dict, poses, sigmas_px, motions=("hover",), methods=("perfect", "tracker", "kalman", "per-frame"),
-                camera_motions=("none", "odometry"), seed: int = 1, duration_s: float = 40.0,
-                progress=None) -> list[ServoRow]:  # fmt: skip
-    """The closed-loop grid: every rig (name -> StereoRig) x pose x diver motion x noise, each
-    method; the tracker once per ``camera_motions`` entry (the others never use it)."""
+def servo_row(rig_name: str, rig: StereoRig, pose: str, motion: str, sigma: float, method: str, camera_motion: str,
+              seed: int = 1, duration_s: float = 40.0) -> ServoRow:  # fmt: skip
+    """One run of :func:`bench_servo`."""
     from f2f_track.sim.servo import ServoSpec, run_servo, summarize_servo
 
-    rows, done = [], 0
-    for rig_name, rig in rigs.items():
-        for pose in poses:
-            for motion in motions:
-                for sigma in sigmas_px:
-                    for method in methods:
-                        for cm in camera_motions if method == "tracker" else ("none",):
-                            spec = ServoSpec(pose=pose, motion=motion, duration_s=duration_s,
-                                             detector=DetectorModel(sigma_px=sigma), camera_motion=cm)  # fmt: skip
-                            run = run_servo(method, rig, spec, seed=seed)
-                            rows.append(ServoRow(rig_name, pose, motion, sigma, cm, summarize_servo(run)))
-                            done += 1
-                            if progress is not None:
-                                progress(done)
-    return rows
+    spec = ServoSpec(pose=pose, motion=motion, duration_s=duration_s, detector=DetectorModel(sigma_px=sigma),
+                     camera_motion=camera_motion)  # fmt: skip
+    run = run_servo(method, rig, spec, seed=seed)
+    return ServoRow(rig_name, pose, motion, sigma, camera_motion, summarize_servo(run))
+
+
+def bench_servo(rigs: dict, poses, sigmas_px, motions=("hover",), methods=("perfect", "tracker", "kalman", "per-frame"),
+                camera_motions=("none", "odometry"), seed: int = 1, duration_s: float = 40.0,
+                progress=None, scheduler: str | None = SERIAL,
+                workers: int | None = None) -> list[ServoRow]:  # fmt: skip
+    """The closed-loop grid: every rig (name -> StereoRig) x pose x diver motion x noise, each
+    method; the tracker once per ``camera_motions`` entry (the others never use it). The runs go
+    to ``scheduler`` (:func:`f2f_track.app.parallel.run_tasks`); the rows are the same whichever
+    it is, in this order."""
+    runs = [(rig_name, rig, pose, motion, sigma, method, cm, seed, duration_s)
+            for rig_name, rig in rigs.items() for pose in poses for motion in motions for sigma in sigmas_px
+            for method in methods for cm in (camera_motions if method == "tracker" else ("none",))]  # fmt: skip
+    names = [f"{r[0]} {r[2]} {r[3]} {r[4]:g} px {r[5]} ({r[6]})" for r in runs]
+    return run_tasks(servo_row, runs, names, scheduler, workers, progress)
 
 
 def servo_verdicts(rows: list[ServoRow], methods) -> list[dict]:
@@ -386,30 +394,35 @@ def _widths(S: np.ndarray) -> np.ndarray:
     return np.array([np.linalg.norm(S[2] - S[3]), np.linalg.norm(S[4] - S[5]), torso_length(S)])
 
 
-def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",
-                                              "prone_facing"), sigmas_px=(2.0, 10.0), seed: int = 1,
-                standoff_m: float = 2.0, duration_s: float = 30.0) -> list[MocapRow]:  # fmt: skip
-    """Every take (BVH paths) x pose x noise level through :func:`f2f_track.sim.mocap.mocap_scenario`."""
+def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, standoff_m: float = 2.0,
+              duration_s: float = 30.0) -> MocapRow:  # fmt: skip
+    """One cell of :func:`bench_mocap`: take ``path`` in ``pose`` at noise ``sigma``."""
     from f2f_track.app.evaluation import METHODS, rigid_floor_errors, run_method, summarize
     from f2f_track.io.bvh import read_bvh
     from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 
-    rows = []
-    for path in takes:
-        take = take_keypoints(read_bvh(path))
-        for pose in poses:
-            for sigma in sigmas_px:
-                detector = DetectorModel(sigma_px=sigma)
-                sc = mocap_scenario(take, rig, pose, detector, seed, duration_s)
-                sigma_rig = detector.sigma_at(rig.size[0])
-                runs = {m: run_method(m, sc, standoff_m, sigma_rig, keep_estimates=(m == "tracker")) for m in METHODS}
-                after = sc.t_s >= 1.0
-                floor = rigid_floor_errors(sc.shape_body, sc.true_setpoint_px(standoff_m), rig.left, standoff_m)
-                last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
-                truth = _widths(sc.shape_body.mean(axis=0))
-                rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
-                rows.append(MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
-                                     float(np.median(floor[after])),
-                                     dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(),
-                                              strict=True))))  # fmt: skip
-    return rows
+    take = take_keypoints(read_bvh(path))
+    detector = DetectorModel(sigma_px=sigma)
+    sc = mocap_scenario(take, rig, pose, detector, seed, duration_s)
+    sigma_rig = detector.sigma_at(rig.size[0])
+    runs = {m: run_method(m, sc, standoff_m, sigma_rig, keep_estimates=(m == "tracker")) for m in METHODS}
+    after = sc.t_s >= 1.0
+    floor = rigid_floor_errors(sc.shape_body, sc.true_setpoint_px(standoff_m), rig.left, standoff_m)
+    last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
+    truth = _widths(sc.shape_body.mean(axis=0))
+    rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
+    return MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
+                    float(np.median(floor[after])),
+                    dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)))  # fmt: skip
+
+
+def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",
+                                              "prone_facing"), sigmas_px=(2.0, 10.0), seed: int = 1,
+                standoff_m: float = 2.0, duration_s: float = 30.0, scheduler: str | None = SERIAL,
+                workers: int | None = None, progress=None) -> list[MocapRow]:  # fmt: skip
+    """Every take (BVH paths) x pose x noise level through :func:`f2f_track.sim.mocap.mocap_scenario`,
+    the cells on ``scheduler`` (:func:`f2f_track.app.parallel.run_tasks`), rows in this order."""
+    cells = [(rig, path, pose, sigma, seed, standoff_m, duration_s) for path in takes for pose in poses
+             for sigma in sigmas_px]  # fmt: skip
+    names = [f"{Path(c[1]).stem} {c[2]} {c[3]:g} px" for c in cells]
+    return run_tasks(mocap_row, cells, names, scheduler, workers, progress)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import logging
 import math
 import sys
@@ -11,56 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
+from f2f_track.app.progress import Progress as _Progress
 from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL
 from f2f_track.errors import F2FError
 from f2f_track.io import load_rig
 from f2f_track.io.outputs import atomic_image, atomic_text, check_output_folder, check_outputs
 
 __all__ = ["main"]
-
-
-class _Progress:
-    """Progress on stderr for long runs (the library only calls back): on a terminal one line
-    redrawn, a bar when the total is known, a count otherwise; redirected, one line per label
-    when it ends (no carriage returns in a log file). Silent for runs under ``min_total`` frames.
-    ``end()`` finishes the line at the total (the callbacks come every few frames, not on the
-    last)."""
-
-    def __init__(self, min_total: int = 0, stream=None):
-        self.min_total = min_total
-        self.stream = stream
-        self._last: tuple[str, int, int | None] | None = None
-
-    def _out(self):
-        return self.stream or sys.stderr
-
-    def _line(self, label: str, done: int, total: int | None) -> str:
-        count = f"{done}" if total is None else f"[{'#' * int(30 * done / max(total, 1)):.<30}] {done}/{total}"
-        return f"  {label:10} {count} frames"
-
-    def __call__(self, label: str, done: int, total: int | None = None) -> None:
-        if total is not None and total < self.min_total:
-            return
-        out = self._out()
-        tty = out.isatty()
-        if self._last is not None and self._last[0] != label:
-            self._finish(self._last)  # a new label starts its own line
-        if tty:
-            print("\r" + self._line(label, done, total), end="", file=out, flush=True)
-        self._last = (label, done, total)
-
-    def _finish(self, last) -> None:
-        label, done, total = last
-        out = self._out()
-        print(("\r" if out.isatty() else "") + self._line(label, total if total is not None else done, total),
-              file=out, flush=True)  # fmt: skip
-
-    def end(self, done: int | None = None) -> None:
-        """Finish the line: at the total, or at ``done`` where the total was not known."""
-        if self._last is not None:
-            label, last, total = self._last
-            self._finish((label, done if done is not None else last, total))
-        self._last = None
 
 
 def _load_rig(paths):
@@ -137,6 +95,60 @@ def _check_replay_outputs(args, out_dir, inputs) -> None:
                             args.force)  # fmt: skip
 
 
+def _replay_many(args) -> None:
+    """``replay DIR_OR_GLOB``: every log, on Dask (app.parallel), one merged table and JSON."""
+    from f2f_track.app.parallel import run_tasks
+    from f2f_track.app.replay import log_paths, merged_json, output_names, replay_file
+    from f2f_track.errors import LogFormatError
+    from f2f_track.io.outputs import atomic_text
+
+    if args.reference is not None or args.dlc is not None:
+        raise LogFormatError("--reference and --dlc take one log, not a folder or a pattern")
+    paths = log_paths(args.log)
+    plots = not args.no_plots
+    if args.out is not None:
+        if plots:
+            from f2f_track.app.plots import require
+
+            require()
+        check_output_folder(args.out, ["replay.json"], paths, args.force)
+        for p in paths:
+            check_output_folder(args.out / p.stem, output_names(args.methods, plots), paths, args.force)
+    tasks = [(p, args.rig, tuple(args.methods), args.standoff_m, args.sigma_px,
+              None if args.out is None else args.out / p.stem, plots) for p in paths]  # fmt: skip
+    bar = _Progress(min_total=1, unit="logs")
+    reports = run_tasks(replay_file, tasks, [str(p) for p in paths], args.scheduler, args.workers,
+                        progress=lambda done: bar("replayed", done, len(paths)))  # fmt: skip
+    bar.end()
+    _print_many(reports)
+    if args.out is not None:
+        atomic_text(args.out / "replay.json", json.dumps(merged_json(reports), indent=1))
+        print(f"wrote replay.json and one folder per log ({len(paths)}) to {args.out}")
+
+
+def _print_many(reports) -> None:
+    print(f"replay: {len(reports)} logs; summed setpoint error (px) against each log's truth, frames after "
+          f"{reports[0].settle_s:g} s; unlabelled logs: jitter (px) instead")  # fmt: skip
+    print(f"{'log':28} {'method':15} {'frames':>6} {'avail':>7} {'median':>8} {'mean':>8} {'rot deg':>7} "
+          f"{'pos m':>6} {'ms med':>7}")  # fmt: skip
+    for r in reports:
+        name = Path(r.source).stem[:28]
+        for m, s in r.summaries.items():
+            med, mean = s.err_median_px, s.err_mean_px
+            if not r.scored and r.unlabelled and m in r.unlabelled:
+                med, mean = r.unlabelled[m].jitter_px_median, float("nan")
+            print(f"{name:28} {m:15} {r.frames:6d} {s.availability:7.1%} {med:8.1f} {mean:8.1f} "
+                  f"{s.rot_median_deg:7.1f} {s.pos_median_m:6.3f} {s.latency_median_ms:7.2f}")  # fmt: skip
+
+
+def _add_parallel(parser) -> None:
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="'serial' (here, one task after another), or a Dask scheduler's address "
+                             "(tcp://host:8786); default: a Dask LocalCluster on this machine")  # fmt: skip
+    parser.add_argument("--workers", type=_count,
+                        help="LocalCluster worker processes (default: one per CPU core)")
+
+
 def _replay(args) -> None:
     from f2f_track.errors import LogFormatError
     from f2f_track.io.deeplabcut import import_dlc_pair
@@ -144,6 +156,8 @@ def _replay(args) -> None:
 
     if (args.log is None) == (args.dlc is None):
         raise LogFormatError("give a LOG or --dlc LEFT RIGHT, not both")
+    if args.log is not None and (args.log.is_dir() or any(c in str(args.log) for c in "*?[")):
+        return _replay_many(args)
     _check_replay_outputs(args, args.out, [args.log, *(args.dlc or ()), args.reference, args.timestamps])
     if args.log is not None:
         log = read_log(args.log)
@@ -265,8 +279,8 @@ def _track(args) -> None:
     log_path = args.out / "log.jsonl"
     result_bag = contextlib.nullcontext()
     if args.out_bag is not None:
-        from f2f_track.ros.bag import ResultBag
         from f2f_track.ros import RosFrames
+        from f2f_track.ros.bag import ResultBag
 
         cam2vehicle = np.eye(4) if args.cam2vehicle is None else np.reshape(args.cam2vehicle, (4, 4))
         result_bag = ResultBag(args.out_bag, RosFrames(cam2vehicle=cam2vehicle))
@@ -379,18 +393,52 @@ def _bench_mocap(args, rig) -> None:
     print("length against the take's mean, relative error")
     print(f"{'take':34} {'pose':16} {'sigma':>5} {'tracker':>8} {'floor':>7} {'trk/floor':>9} {'per-frame':>10} "
           f"{'pf/trk':>7} {'kalman':>8} {'avail':>7} {'shoulders':>9} {'hips':>6} {'torso':>6}")  # fmt: skip
-    for r in bench_mocap(rig, args.bvh, args.poses, args.sigma_px, args.seed, args.standoff_m, args.duration_s):
+    n = len(args.bvh) * len(args.poses) * len(args.sigma_px)
+    bar = _Progress(unit="runs")
+    rows = bench_mocap(rig, args.bvh, args.poses, args.sigma_px, args.seed, args.standoff_m, args.duration_s,
+                       args.scheduler, args.workers, progress=lambda d: bar("mocap", d, n))  # fmt: skip
+    bar.end()
+    for r in rows:
         t, k, pf = r.summaries
         e = r.shape_rel_err
         print(f"{r.take:34} {r.pose:16} {r.sigma_px:5.0f} {t.err_median_px:8.1f} {r.floor_median_px:7.1f} "
               f"{t.err_median_px / r.floor_median_px:9.2f} {pf.err_median_px:10.1f} "
               f"{pf.err_median_px / t.err_median_px:7.1f} {k.err_median_px:8.1f} {t.availability:7.1%} "
               f"{e['shoulder_width']:+9.1%} {e['hip_width']:+6.1%} {e['torso_length']:+6.1%}")  # fmt: skip
+    _write_rows_json(args.json, rows)
+
+
+def _write_rows_json(path, rows) -> None:
+    """A bench's rows as ``{"rows": [...], "timing": [...]}``: the results without any wall-clock
+    figure (the same for a serial and a parallel run), and the timings apart, row by row."""
+    if path is None:
+        return
+    from dataclasses import fields, is_dataclass
+
+    from f2f_track.app.replay import TIMING_FIELDS
+
+    def plain(v):
+        if is_dataclass(v):
+            return {f.name: plain(getattr(v, f.name)) for f in fields(v) if f.name not in TIMING_FIELDS}
+        if isinstance(v, tuple | list):
+            return [plain(x) for x in v]
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        return v.item() if isinstance(v, np.generic) else v
+
+    timing = [[{"method": s.method, **{k: plain(getattr(s, k)) for k in TIMING_FIELDS if hasattr(s, k)}}
+               for s in getattr(r, "summaries", ())] for r in rows]  # fmt: skip
+    atomic_text(path, json.dumps({"rows": [plain(r) for r in rows], "timing": timing}, indent=1))
+    print(f"wrote {path}")
 
 
 def _bench_accuracy(args) -> None:
     from f2f_track.app.bench import bench_accuracy
+    from f2f_track.sim.scenarios import SCENARIOS
 
+    check_outputs([args.json], [*(args.rig or ()), *(args.bvh or ())], args.force)
     rig = _load_rig(args.rig)
     if args.bvh:
         _bench_mocap(args, rig)
@@ -400,7 +448,12 @@ def _bench_accuracy(args) -> None:
     print("summed setpoint error (px): median, std; rot/pos: median body-frame errors (deg, m)")
     print(f"{'sigma':>5} {'scenario':16} {'method':10} {'avail':>7} {'median':>8} {'std':>10} {'rot':>6} {'pos':>6}"
           f" {'ms med':>7} {'ms p99':>7}")  # fmt: skip
-    for r in bench_accuracy(rig, args.sigma_px, args.seed, args.standoff_m):
+    n = len(args.sigma_px) * len(SCENARIOS)
+    bar = _Progress(unit="cells")
+    rows = bench_accuracy(rig, args.sigma_px, args.seed, args.standoff_m, args.scheduler, args.workers,
+                          progress=lambda d: bar("accuracy", d, n))  # fmt: skip
+    bar.end()
+    for r in rows:
         for s in r.summaries:
             print(f"{r.sigma_px:5.0f} {r.scenario:16} {s.method:10} {s.availability:7.1%} {s.err_median_px:8.1f} "
                   f"{s.err_std_px:10.1f} {s.rot_median_deg:6.1f} {s.pos_median_m:6.3f} {s.latency_median_ms:7.2f} "
@@ -409,6 +462,7 @@ def _bench_accuracy(args) -> None:
         print(f"{'':5} {'':16} {'ratios':10} per-frame/tracker median {pf.err_median_px / t.err_median_px:.1f}x, "
               f"std {pf.err_std_px / t.err_std_px:.1f}x; tracker causal/batch median "
               f"{t.err_median_px / r.batch_median_px:.2f} (batch {r.batch_median_px:.1f} px)")  # fmt: skip
+    _write_rows_json(args.json, rows)
     if args.causal_bound:
         from f2f_track.app.bench import bench_causal_bound
 
@@ -633,6 +687,8 @@ def _bench_servo(args) -> None:
         args.seed,
         args.duration_s,
         progress=lambda d: bar("servo", d, n_total) if sys.stderr.isatty() else None,
+        scheduler=args.scheduler,
+        workers=args.workers,
     )
     bar.end()
     print(f"servo bench: start 3.5 m at 35 deg, {args.duration_s:g} s at 15 Hz, seed {args.seed}; 4% outliers, "
@@ -737,6 +793,7 @@ def _parser_bench_servo(sub) -> None:
     bs.add_argument("--seed", type=_seed, default=1, help="random seed")
     bs.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
     _add_force(bs)
+    _add_parallel(bs)
     bs.set_defaults(func=_bench_servo)
 
 
@@ -789,7 +846,9 @@ def _parser_demo(sub) -> None:
 
 def _parser_replay(sub) -> None:
     rp = sub.add_parser("replay", help="run the methods side by side on a logged dive and score them")
-    rp.add_argument("log", type=Path, nargs="?", help="an f2f_track log (.jsonl); or use --dlc")
+    rp.add_argument("log", type=Path, nargs="?",
+                    help="an f2f_track log (.jsonl), or many: a folder of them or a glob pattern (quoted), "
+                         "replayed in parallel; or use --dlc")  # fmt: skip
     _add_rig(rp)
     rp.add_argument("--dlc", type=Path, nargs=2, metavar=("LEFT", "RIGHT"),
                     help="DeepLabCut outputs (.csv or .h5) of the left and the right camera")  # fmt: skip
@@ -799,6 +858,7 @@ def _parser_replay(sub) -> None:
     rp.add_argument("--no-plots", action="store_true", help="with --out: metrics and trajectories only")
     _add_force(rp)
     _add_replay_options(rp)
+    _add_parallel(rp)
     rp.set_defaults(func=_replay)
 
 
@@ -929,6 +989,10 @@ def _parser_bench_accuracy(sub) -> None:
         action="store_true",
         help="also re-solve sampled frames from the frames up to them: how close a causal estimate can get",
     )
+    ba.add_argument("--json", type=Path, default=None,
+                    help="write the rows as JSON here: 'rows' (the same for serial and parallel runs) and 'timing'")
+    _add_force(ba)
+    _add_parallel(ba)
     ba.set_defaults(func=_bench_accuracy)
 
 

@@ -23,9 +23,12 @@ from f2f_track.io.tum import write_tum
 from f2f_track.keypoints import KEYPOINTS
 from f2f_track.rig import StereoRig
 
-__all__ = ["ReplayReport", "UnlabelledStats", "unlabelled_stats", "replay", "read_reference", "write_outputs"]
+__all__ = ["ReplayReport", "UnlabelledStats", "unlabelled_stats", "replay", "read_reference", "write_outputs",
+           "log_paths", "replay_file", "merged_json", "TIMING_FIELDS"]
 
 NO_TRUTH = "nothing (no ground truth)"
+#: Wall-clock figures: they differ from run to run and between serial and parallel runs.
+TIMING_FIELDS = ("latency_median_ms", "latency_p99_ms", "frames_per_s", "latency_ms_median", "latency_ms_p99")
 
 
 @dataclass(frozen=True)
@@ -104,8 +107,9 @@ class ReplayReport:
         """Against ground truth or a reference (else only :attr:`unlabelled` says anything)."""
         return self.against != NO_TRUTH
 
-    def to_json(self) -> dict:
-        """Summaries and per-frame series as plain JSON types (NaN as null)."""
+    def to_json(self, timing: bool = True) -> dict:
+        """Summaries and per-frame series as plain JSON types (NaN as null); without ``timing``
+        no wall-clock figure (latencies, frames per second): what must be the same on every run."""
         clean = lambda a: [None if not np.isfinite(x) else round(float(x), 6) for x in a]  # noqa: E731
         out = {"source": self.source, "frames": self.frames, "duration_s": self.duration_s, "against": self.against,
                "standoff_m": self.standoff_m, "sigma_px": self.sigma_px, "settle_s": self.settle_s,
@@ -114,15 +118,28 @@ class ReplayReport:
                          "setpoint (raw left-image pixels)", "methods": {}}  # fmt: skip
         for name, s in self.summaries.items():
             m = self.metrics[name]
-            summary = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in vars(s).items()}
+            summary = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in vars(s).items()
+                       if timing or k not in TIMING_FIELDS}  # fmt: skip
             series = {"t_s": clean(m.t_s), "setpoint_err_px": clean(m.setpoint_err_px),
                       "rot_err_deg": clean(m.rot_err_deg), "pos_err_m": clean(m.pos_err_m),
-                      "status": list(m.status), "latency_ms": clean(m.latency_s * 1e3)}  # fmt: skip
+                      "status": list(m.status)}  # fmt: skip
+            if timing:
+                series["latency_ms"] = clean(m.latency_s * 1e3)
             out["methods"][name] = {"summary": summary, **series}
             if self.unlabelled and name in self.unlabelled:
-                u = vars(self.unlabelled[name])
+                u = {k: v for k, v in vars(self.unlabelled[name]).items() if timing or k not in TIMING_FIELDS}
                 out["methods"][name]["unlabelled"] = {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                                                       for k, v in u.items()}  # fmt: skip
+        return out
+
+    def timing_json(self) -> dict:
+        """The wall-clock figures :meth:`to_json` leaves out without ``timing``, per method."""
+        nan_null = lambda v: None if isinstance(v, float) and not np.isfinite(v) else v  # noqa: E731
+        out = {}
+        for name, s in self.summaries.items():
+            out[name] = {k: nan_null(v) for k, v in vars(s).items() if k in TIMING_FIELDS}
+            if self.unlabelled and name in self.unlabelled:
+                out[name].update({k: nan_null(v) for k, v in vars(self.unlabelled[name]).items() if k in TIMING_FIELDS})
         return out
 
 
@@ -231,3 +248,55 @@ def write_outputs(report: ReplayReport, log: Log, rig: StereoRig, out_dir, plots
 
         written += P.replay_figures(report, log, rig, out, error=report.scored)
     return written
+
+
+def log_paths(spec) -> list[Path]:
+    """The logs of ``spec``: a folder (its ``*.jsonl``, sorted), a glob pattern (sorted matches) or
+    one file. Raises LogFormatError when nothing matches or two logs would share an output folder
+    (the same file name in two folders)."""
+    text = str(spec)
+    path = Path(text)
+    if path.is_dir():
+        paths = sorted(p for p in path.glob("*.jsonl") if p.is_file())
+    elif any(c in text for c in "*?["):
+        import glob
+
+        paths = sorted(Path(p) for p in glob.glob(text, recursive=True) if Path(p).is_file())
+    else:
+        paths = [path]
+    if not paths:
+        raise LogFormatError(f"{text}: no logs (a folder of .jsonl files, a glob pattern, or a log)")
+    stems: dict[str, Path] = {}
+    for p in paths:
+        if p.stem in stems:
+            raise LogFormatError(f"{p} and {stems[p.stem]}: two logs named {p.stem!r}; their outputs would collide")
+        stems[p.stem] = p
+    return paths
+
+
+def replay_file(path, rig_paths, methods, standoff_m: float, sigma_px: float, out_dir=None,
+                plots: bool = False) -> ReplayReport:  # fmt: skip
+    """Read the log at ``path``, replay it (:func:`replay`) on ``rig_paths`` (``load_rig``
+    arguments) or the log's own rig, write its outputs into ``out_dir`` if given, and return the
+    report without the per-frame estimates (small enough to send between processes). The task
+    of a parallel replay: everything it needs is in its arguments."""
+    from dataclasses import replace
+
+    from f2f_track.io import load_rig
+    from f2f_track.io.log import read_log
+
+    log = read_log(path)
+    if rig_paths is None and log.rig is None:
+        raise LogFormatError(f"{path}: the log carries no rig; give --rig")
+    rig = load_rig(*rig_paths) if rig_paths is not None else log.rig
+    report = replay(log, rig, methods, standoff_m, sigma_px)
+    if out_dir is not None:
+        write_outputs(report, log, rig, out_dir, plots=plots)
+    return replace(report, metrics={k: replace(m, estimates=None, batch=None) for k, m in report.metrics.items()})
+
+
+def merged_json(reports) -> dict:
+    """Many logs' reports as one document: ``logs`` (each :meth:`ReplayReport.to_json` without
+    timing: the same for a serial and a parallel run) and ``timing`` (log -> method -> figures)."""
+    return {"logs": [r.to_json(timing=False) for r in reports],
+            "timing": {r.source: r.timing_json() for r in reports}}  # fmt: skip
