@@ -225,7 +225,8 @@ def test_version_is_the_packages(capsys):
     assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"f2f-track {__version__}"
 
 
-def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig(tmp_path, capsys):
+@pytest.mark.parametrize("suffix", [".csv", ".h5"])
+def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig(tmp_path, capsys, suffix):
     parts = list(KEYPOINTS)
     for view, dx in (("left", 0.0), ("right", -20.0)):
         cols = [(w, p, c) for w in ("d1", "d2") for p in parts for c in ("x", "y")]
@@ -236,8 +237,14 @@ def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig
                     for w in ("d1", "d2") for k, _ in enumerate(parts) for c in ("x", "y")]  # fmt: skip
             rows.append(["labeled-data", f"dive_{view}", f"img{j:04d}.png", *vals])
         (tmp_path / f"{view}.csv").write_text("\n".join(",".join(r) for r in rows) + "\n")
+        if suffix == ".h5":
+            pytest.importorskip("tables")
+            from tests.dlc_h5 import csv_to_h5
+
+            csv_to_h5(tmp_path / f"{view}.csv", tmp_path / f"{view}.h5")
     out = tmp_path / "log.jsonl"
-    argv = ["import-dlc", str(tmp_path / "left.csv"), str(tmp_path / "right.csv"), "--out", str(out), "--rate-hz", "5"]
+    argv = ["import-dlc", str(tmp_path / f"left{suffix}"), str(tmp_path / f"right{suffix}"), "--out", str(out),
+            "--rate-hz", "5"]  # fmt: skip
     assert main(argv) == 1 and "give the individual" in capsys.readouterr().err
     assert main([*argv, "--individual", "d2"]) in (0, None)
     log = read_log(out)

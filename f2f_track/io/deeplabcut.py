@@ -27,7 +27,8 @@ from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
 from f2f_track.rig import StereoRig
 
-__all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_csv_individuals", "read_dlc_h5", "csv_rows",
+__all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_csv_individuals", "read_dlc_h5",
+           "read_dlc_h5_individuals", "csv_rows",
            "write_dlc_csv", "read_timestamps", "parse_bodypart_map", "import_dlc_pair"]  # fmt: skip
 
 
@@ -207,11 +208,26 @@ def write_dlc_csv(path, bodyparts, xyl, scorer: str = "DLC_resnet50_f2f_track") 
 
 
 def read_dlc_h5(path, individual: str | None = None) -> DLCTable:
-    """Read a DeepLabCut H5 (a pandas frame, ``df_with_missing``); same checks as
+    """Read a DeepLabCut H5 (a pandas frame: ``df_with_missing`` of an analysed video, or the
+    ``CollectedData_<scorer>.h5`` of labelled data, indexed by image path); same checks as
     :func:`read_dlc_csv`. Read with :func:`f2f_track.io.pandas_hdf5.read_pandas_hdf5`, which runs
     no code from the file (``pandas.read_hdf`` unpickles); an object column is refused."""
     path = Path(path)
+    return _h5_tables(path, read_pandas_hdf5(path), [individual])[individual]
+
+
+def read_dlc_h5_individuals(path) -> dict[str | None, DLCTable]:
+    """Every individual's table of a DeepLabCut H5, the file read once (as
+    :func:`read_dlc_csv_individuals`)."""
+    path = Path(path)
     frame = read_pandas_hdf5(path)
+    if "individuals" not in frame.names:
+        return _h5_tables(path, frame, [None])
+    who = list(dict.fromkeys(c[frame.names.index("individuals")] for c in frame.columns))
+    return _h5_tables(path, frame, who)
+
+
+def _h5_tables(path: Path, frame, individuals) -> dict[str | None, DLCTable]:
     levels = frame.names
     if "bodyparts" not in levels or "coords" not in levels:
         raise LogFormatError(f"{path}: columns are {levels}, expected levels scorer, bodyparts, coords")
@@ -221,20 +237,33 @@ def read_dlc_h5(path, individual: str | None = None) -> DLCTable:
         header["individuals"] = ["individuals", *level["individuals"]]
     header["bodyparts"] = ["bodyparts", *level["bodyparts"]]
     header["coords"] = ["coords", *level["coords"]]
-    starts, names = _columns(header, path, individual)
+    if "individuals" in header and None in individuals:
+        names = sorted(set(header["individuals"][1:]) - {""})
+        raise LogFormatError(f"{path}: a multi-animal file: give the individual to import (one of {names})")
     width = 3 if "likelihood" in header["coords"] else 2
-    values, frames = frame.values, frame.index
-    if (np.diff(frames) <= 0).any():
-        bad = int(np.flatnonzero(np.diff(frames) <= 0)[0]) + 1
-        raise LogFormatError(f"{path}: row {bad}: frame index {frames[bad]} does not increase")
-    xyl = np.ones((len(frames), len(names), 3))
-    for p, c in enumerate(starts):
-        xyl[:, p, :width] = values[:, c - 1 : c - 1 + width]
-    if ((xyl[..., 2] < 0) | (xyl[..., 2] > 1)).any():
-        bad = int(np.flatnonzero(((xyl[..., 2] < 0) | (xyl[..., 2] > 1)).any(axis=1))[0])
-        raise LogFormatError(f"{path}: row {bad}: likelihood outside [0, 1]")
-    xyl[np.isnan(xyl[..., :2]).any(axis=-1)] = np.nan
-    return DLCTable(str(path), header["scorer"][1], names, frames, xyl)
+    values = frame.values
+    if isinstance(frame.index, tuple):  # labelled data: one image path per row
+        images, frames = frame.index, np.arange(len(frame.index), dtype=np.float64)
+        for row, image in enumerate(images):
+            if not image.strip("/"):
+                raise LogFormatError(f"{path}: row {row}: an empty image path")
+    else:
+        images, frames = None, frame.index
+        if (np.diff(frames) <= 0).any():
+            bad = int(np.flatnonzero(np.diff(frames) <= 0)[0]) + 1
+            raise LogFormatError(f"{path}: row {bad}: frame index {frames[bad]} does not increase")
+    out = {}
+    for individual in individuals:
+        starts, names = _columns(header, path, individual)
+        xyl = np.ones((len(frames), len(names), 3))
+        for p, c in enumerate(starts):
+            xyl[:, p, :width] = values[:, c - 1 : c - 1 + width]
+        if ((xyl[..., 2] < 0) | (xyl[..., 2] > 1)).any():
+            bad = int(np.flatnonzero(((xyl[..., 2] < 0) | (xyl[..., 2] > 1)).any(axis=1))[0])
+            raise LogFormatError(f"{path}: row {bad}: likelihood outside [0, 1]")
+        xyl[np.isnan(xyl[..., :2]).any(axis=-1)] = np.nan
+        out[individual] = DLCTable(str(path), header["scorer"][1], names, frames, xyl, images)
+    return out
 
 
 def read_dlc(path, individual: str | None = None) -> DLCTable:

@@ -178,7 +178,7 @@ def _body_box(truth: np.ndarray, xyv: np.ndarray) -> tuple[float, float, float, 
 
 def read_dlc_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] | None = None
                     ) -> list[LabelledPerson]:  # fmt: skip
-    """Every labelled person of a DeepLabCut ``CollectedData_<scorer>.csv``: single- or
+    """Every labelled person of a DeepLabCut ``CollectedData_<scorer>.csv`` (or ``.h5``): single- or
     multi-animal (an ``individuals`` header row: one person per individual and image), indexed
     by image path in one column (``labeled-data/video/img0000.png``) or three (DeepLabCut >= 2.2
     writes the path's parts). ``images_dir``: what the paths are relative to (default: the
@@ -193,14 +193,15 @@ def read_dlc_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] |
         A header without ``scorer``/``bodyparts``/``coords``, columns that are not ``x, y``
         pairs, a row of another length, a non-number; the message names the file and line.
     """
-    from f2f_track.io.deeplabcut import read_dlc_csv_individuals
+    from f2f_track.io.deeplabcut import read_dlc_csv_individuals, read_dlc_h5_individuals
 
     path = Path(path)
     if images_dir is None:
         parts = path.resolve().parts
         images_dir = Path(*parts[: parts.index("labeled-data")]) if "labeled-data" in parts else path.parent
     images_dir = Path(images_dir)
-    tables = read_dlc_csv_individuals(path)
+    h5 = path.suffix.lower() in (".h5", ".hdf5")
+    tables = read_dlc_h5_individuals(path) if h5 else read_dlc_csv_individuals(path)
     if next(iter(tables.values())).images is None:
         raise LogFormatError(f"{path}: indexed by frame, not by image path: not labelled data (CollectedData_*.csv)")
     out = []
@@ -224,9 +225,6 @@ def read_labels(path, images_dir=None, mapping: dict[str, tuple[str, ...]] | Non
     suffix = Path(path).suffix.lower()
     if suffix == ".json":
         return read_coco_keypoints(path, images_dir, mapping)
-    if suffix == ".csv":
+    if suffix in (".csv", ".h5", ".hdf5"):
         return read_dlc_labels(path, images_dir, mapping)
-    if suffix in (".h5", ".hdf5"):
-        raise LogFormatError(f"{path}: DeepLabCut's labelled .h5 keeps image paths in a pickled index; give the "
-                             "CollectedData CSV DeepLabCut writes beside it")  # fmt: skip
-    raise LogFormatError(f"{path}: expected COCO keypoint JSON (.json) or DeepLabCut labelled data (.csv)")
+    raise LogFormatError(f"{path}: expected COCO keypoint JSON (.json) or DeepLabCut labelled data (.csv, .h5)")

@@ -50,11 +50,13 @@ def safe_unpickle(data: bytes):
 @dataclass(frozen=True)
 class Frame:
     """A DataFrame's content: ``columns`` per column a tuple of its labels (one per level),
-    ``names`` the column levels' names, ``index`` (N,), ``values`` (N, C) float64."""
+    ``names`` the column levels' names, ``index`` (N,) float64 or, for an index of strings (an
+    image path, or a MultiIndex of its parts: DeepLabCut's labelled data), a tuple of strings
+    with the levels joined by ``/``; ``values`` (N, C) float64."""
 
     columns: list[tuple[str, ...]]
     names: list[str]
-    index: np.ndarray
+    index: np.ndarray | tuple[str, ...]
     values: np.ndarray
 
 
@@ -107,6 +109,13 @@ def _numeric(a: np.ndarray, path: Path, what: str) -> np.ndarray:
     return a.astype(np.float64)
 
 
+def _index(a: np.ndarray, path: Path):
+    """A numeric index as float64, an index of fixed-width strings as a tuple of str."""
+    if a.dtype.kind in "SU":
+        return tuple(_text(x) for x in a)
+    return _numeric(a, path, "the index")
+
+
 def _labels(obj, levels: int | None) -> list[tuple[str, ...]]:
     out = []
     for item in obj:
@@ -134,7 +143,7 @@ def _table(g, path: Path) -> Frame:
             raise ValueError(f"{b}: {block.shape[1]} values, {len(labels)} labels")
         columns += labels
         values.append(block)
-    return Frame(columns, names, _numeric(np.asarray(rows["index"]), path, "the index"), np.hstack(values))
+    return Frame(columns, names, _index(np.asarray(rows["index"]), path), np.hstack(values))
 
 
 def _fixed(g, path: Path) -> Frame:
@@ -146,9 +155,19 @@ def _fixed(g, path: Path) -> Frame:
         columns = [tuple(levels[i][c[j]] for i, c in enumerate(codes)) for j in range(len(codes[0]))]
     else:
         columns = [(_text(x),) for x in g["axis0"][()]]
-    index = _numeric(g["axis1"][()], path, "the index")
+    n_index = int(g.attrs.get("axis1_nlevels", 1))
+    if n_index > 1:  # a MultiIndex of strings: the parts of an image path
+        lv = [[_text(x) for x in g[f"axis1_level{i}"][()]] for i in range(n_index)]
+        cd = [np.asarray(g[f"axis1_label{i}"][()]) for i in range(n_index)]
+        if any(c.dtype.kind not in "iu" or (c < 0).any() or (c >= max(len(v), 1)).any() for c, v in zip(cd, lv,
+                                                                                                  strict=True)):
+            raise ValueError("a MultiIndex with missing or out-of-range level codes")
+        index = tuple("/".join(lv[i][c[j]] for i, c in enumerate(cd)) for j in range(len(cd[0])))
+    else:
+        index = _index(g["axis1"][()], path)
+    n_rows = len(index)
     order = {c: j for j, c in enumerate(columns)}
-    values = np.full((index.size, len(columns)), np.nan)
+    values = np.full((n_rows, len(columns)), np.nan)
     for n in range(int(g.attrs["nblocks"])):
         block = _numeric(g[f"block{n}_values"][()], path, f"block{n}_values")
         if nlevels > 1:
@@ -157,8 +176,8 @@ def _fixed(g, path: Path) -> Frame:
             items = [tuple(lv[i][c[j]] for i, c in enumerate(cd)) for j in range(len(cd[0]))]
         else:
             items = [(_text(x),) for x in g[f"block{n}_items"][()]]
-        if block.shape != (index.size, len(items)):
-            raise ValueError(f"block{n}_values has shape {block.shape}, expected {(index.size, len(items))}")
+        if block.shape != (n_rows, len(items)):
+            raise ValueError(f"block{n}_values has shape {block.shape}, expected {(n_rows, len(items))}")
         for j, item in enumerate(items):
             values[:, order[item]] = block[:, j]
     return Frame(columns, names, index, values)

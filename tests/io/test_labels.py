@@ -110,11 +110,17 @@ def _dlc_csv(path: Path, multi: bool, three_index: bool) -> Path:
     return path
 
 
-@pytest.mark.parametrize("multi, three_index", [(False, False), (True, True), (True, False)])
-def test_deeplabcut_labelled_data_is_read_by_image_path(tmp_path, multi, three_index):
+@pytest.mark.parametrize("suffix", [".csv", ".h5"])
+@pytest.mark.parametrize("multi, three_index", [(False, False), (True, True), (True, False), (False, True)])
+def test_deeplabcut_labelled_data_is_read_by_image_path(tmp_path, multi, three_index, suffix):
     from f2f_track.io.labels import read_labels
 
     csv = _dlc_csv(tmp_path / "proj" / "labeled-data" / "dive1" / "CollectedData_me.csv", multi, three_index)
+    if suffix == ".h5":
+        pytest.importorskip("tables")
+        from tests.dlc_h5 import csv_to_h5
+
+        csv = csv_to_h5(csv, csv.with_suffix(".h5"))
     people = read_labels(csv)
     assert len(people) == (4 if multi else 2)
     assert people[0].image == (tmp_path / "proj" / "labeled-data" / "dive1" / "img0000.png").resolve()
@@ -136,5 +142,6 @@ def test_malformed_deeplabcut_labels_name_the_line(tmp_path):
     csv.write_text("\n".join([*text[:3], text[3][:-4]]) + "\n")
     with pytest.raises(LogFormatError, match="line 4: 14 cells, expected 15"):
         read_labels(csv)
-    with pytest.raises(LogFormatError, match="pickled index"):
+    (tmp_path / "CollectedData_me.h5").write_bytes(b"not hdf5")
+    with pytest.raises(LogFormatError, match="CollectedData_me.h5: not an HDF5 file"):
         read_labels(tmp_path / "CollectedData_me.h5")
