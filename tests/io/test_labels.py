@@ -142,6 +142,7 @@ def test_malformed_deeplabcut_labels_name_the_line(tmp_path):
     csv.write_text("\n".join([*text[:3], text[3][:-4]]) + "\n")
     with pytest.raises(LogFormatError, match="line 4: 14 cells, expected 15"):
         read_labels(csv)
+    pytest.importorskip("h5py")
     (tmp_path / "CollectedData_me.h5").write_bytes(b"not hdf5")
     with pytest.raises(LogFormatError, match="CollectedData_me.h5: not an HDF5 file"):
         read_labels(tmp_path / "CollectedData_me.h5")
