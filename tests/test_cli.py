@@ -201,6 +201,13 @@ BAD_ARGS = [
     (["import-dlc", "a.csv", "b.csv", "--out", "{tmp}"], 1),
     (["track", "--left", "{tmp}/nope", "--right", "{tmp}/nope", "--out", "{tmp}/t"], 1),
     (["nosuchcommand"], 2),
+    (["replay", "{tmp}", "--workers", "0"], 2),
+    (["replay", "{tmp}", "--workers", "two"], 2),
+    (["replay", "{tmp}", "--scheduler", "serial"], 1),  # a folder without logs
+    (["replay", "{tmp}/*.nomatch", "--scheduler", "serial"], 1),
+    (["replay", "{tmp}", "--scheduler", "serial", "--reference", "{tmp}/afile"], 1),
+    (["bench", "accuracy", "--workers", "-1"], 2),
+    (["bench", "servo", "--workers", "0"], 2),
 ]
 
 

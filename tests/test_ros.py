@@ -16,44 +16,18 @@ from f2f_track.ros import ros_pose_covariance, typestore  # noqa: E402
 N_FRAMES = 30
 
 
-def _camera_info(ts, rig, view: str, header):
-    cam = rig.left if view == "left" else rig.right
-    rect = rig.rectification
-    R, P = (rect.R1, rect.P1) if view == "left" else (rect.R2, rect.P2)
-    CameraInfo, ROI = ts.types["sensor_msgs/msg/CameraInfo"], ts.types["sensor_msgs/msg/RegionOfInterest"]
-    return CameraInfo(header=header, height=cam.size[1], width=cam.size[0], distortion_model="plumb_bob",
-                      d=np.asarray(cam.D[:5], dtype=np.float64), k=cam.K.ravel(), r=np.asarray(R).ravel(),
-                      p=np.asarray(P).ravel(), binning_x=0, binning_y=0,
-                      roi=ROI(x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))  # fmt: skip
-
-
 @pytest.fixture(scope="module")
 def dive_bag(tmp_path_factory, paper_rig):
     """A rendered hovering dive as a rosbag2 (MCAP): images and camera_info of both cameras."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
+    from f2f_track.ros.bag import write_stereo_bag
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
     from f2f_track.sim.scenes import scenario_frames
 
-    ts = typestore()
     spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=N_FRAMES / 15.0)
     sc = make_scenario(spec, paper_rig, DetectorModel(), seed=3)
     path = tmp_path_factory.mktemp("bags") / "dive"
-    Image, Header, Time = (ts.types[n] for n in ("sensor_msgs/msg/Image", "std_msgs/msg/Header",
-                                                 "builtin_interfaces/msg/Time"))  # fmt: skip
-    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
-        conns = {(v, k): w.add_connection(f"/stereo/{v}/{k}", t, typestore=ts) for v in ("left", "right")
-                 for k, t in (("image_raw", Image.__msgtype__), ("camera_info", "sensor_msgs/msg/CameraInfo"))}  # fmt: skip
-        for frame in scenario_frames(sc, seed=3):
-            t_ns = 1_700_000_000_000_000_000 + int(round(frame.t_s * 1e9))
-            head = Header(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id="camera_left_optical")
-            for view, img in (("left", frame.left), ("right", frame.right)):
-                msg = Image(header=head, height=img.shape[0], width=img.shape[1], encoding="bgr8", is_bigendian=0,
-                            step=img.shape[1] * 3, data=img.reshape(-1))  # fmt: skip
-                w.write(conns[(view, "image_raw")], t_ns, ts.serialize_cdr(msg, Image.__msgtype__))
-                info = _camera_info(ts, paper_rig, view, head)
-                w.write(conns[(view, "camera_info")], t_ns, ts.serialize_cdr(info, "sensor_msgs/msg/CameraInfo"))
+    assert write_stereo_bag(path, scenario_frames(sc, seed=3), paper_rig) == N_FRAMES
     return path
 
 

@@ -16,7 +16,7 @@ from f2f_track.app.progress import Progress as _Progress
 from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL
 from f2f_track.errors import F2FError
 from f2f_track.io import load_rig
-from f2f_track.io.outputs import atomic_image, atomic_text, check_output_folder, check_outputs
+from f2f_track.io.outputs import atomic_image, atomic_text, check_bag_output, check_output_folder, check_outputs
 
 __all__ = ["main"]
 
@@ -256,7 +256,7 @@ def _track(args) -> None:
     if args.out_bag is not None:
         if args.bag is None:
             raise ImageError("--out-bag needs --bag")
-        check_outputs([args.out_bag], [args.bag], args.force)
+        check_bag_output(args.out_bag, [args.bag], args.force)
     if args.bag is not None:
         from f2f_track.ros.bag import BagPairs, info_topic, rig_from_bag
 

@@ -64,18 +64,21 @@ def rig_from_docs(left_doc: Doc, right_doc: Doc) -> StereoRig:
         return StereoRig(left, right, *extrinsics_from_rectification(R1, R2, P2))
 
 
-def _to_ros(cam: Camera, Rr: np.ndarray, P: np.ndarray, name: str) -> dict:
+def ros_distortion(cam: Camera) -> tuple[str, np.ndarray]:
+    """ROS's ``distortion_model`` and ``D`` of a camera; CalibrationError for more than 8
+    coefficients (camera_info holds at most rational_polynomial's)."""
     D = cam.D_short
     if cam.model == "equidistant":
-        model = "equidistant"
-    elif D.size <= 5:
-        model, D = "plumb_bob", np.concatenate([D, np.zeros(5 - D.size)])
-    elif D.size == 8:
-        model = "rational_polynomial"
-    else:
-        raise CalibrationError(
-            f"{D.size} distortion coefficients: ROS camera_info holds at most 8 (rational_polynomial)"
-        )
+        return "equidistant", D
+    if D.size <= 5:
+        return "plumb_bob", np.concatenate([D, np.zeros(5 - D.size)])
+    if D.size == 8:
+        return "rational_polynomial", D
+    raise CalibrationError(f"{D.size} distortion coefficients: ROS camera_info holds at most 8 (rational_polynomial)")
+
+
+def _to_ros(cam: Camera, Rr: np.ndarray, P: np.ndarray, name: str) -> dict:
+    model, D = ros_distortion(cam)
     mat = lambda a: {"rows": a.shape[0], "cols": a.shape[1], "data": [float(v) for v in a.ravel()]}  # noqa: E731
     return {
         "image_width": cam.size[0], "image_height": cam.size[1], "camera_name": name,

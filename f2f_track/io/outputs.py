@@ -140,6 +140,22 @@ def check_outputs(outputs: Iterable, inputs: Iterable = (), force: bool = False)
             raise OutputError(f"{out}: exists; pass --force to replace it")
 
 
+def check_bag_output(path, inputs: Iterable = (), force: bool = False) -> None:
+    """:func:`check_outputs` for a rosbag2 folder to be written: an existing one is replaced only
+    with ``force`` and only when it is a rosbag2 (``metadata.yaml`` in it), never another folder
+    or a file."""
+    path = Path(path)
+    _refuse_link(path)
+    for inp in (Path(p) for p in inputs if p is not None):
+        if _same(path, inp) or path.resolve() == inp.resolve():
+            raise OutputError(f"{path}: is also an input; write the output elsewhere")
+    if path.exists():
+        if not path.is_dir() or not (path / "metadata.yaml").is_file():
+            raise OutputError(f"{path}: exists and is not a rosbag2 folder (no metadata.yaml); not replacing it")
+        if not force:
+            raise OutputError(f"{path}: exists; pass --force to replace it")
+
+
 def check_output_folder(folder, names: Iterable[str], inputs: Iterable = (), force: bool = False) -> None:
     """:func:`check_outputs` for the files ``names`` a command writes into ``folder`` (which may
     exist; it must not be a file or a symlink)."""

@@ -17,11 +17,11 @@ import numpy as np
 from f2f_track.errors import ImageError
 from f2f_track.io.outputs import CommitOnSuccess
 
-__all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic"]
+__all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic", "write_stereo_bag"]
 
 
 class BagPairs:
-    """Iterate :class:`~f2f_track.app.image_replay.StereoFrame` of a bag's two image topics.
+    """Iterate :class:`~f2f_track.io.images.StereoFrame` of a bag's two image topics.
 
     Parameters
     ----------
@@ -135,11 +135,11 @@ class ResultBag(CommitOnSuccess):
     def __init__(self, path, frames=None, namespace: str = "/f2f_track"):
         from rosbags.rosbag2 import StoragePlugin, Writer
 
-        from f2f_track.io.outputs import _refuse_link
+        from f2f_track.io.outputs import check_bag_output
         from f2f_track.ros.messages import TOPICS, RosFrames, typestore
 
         self.path = Path(path)
-        _refuse_link(self.path)
+        check_bag_output(self.path, force=True)  # never replaces a folder that is not a bag
         self.ts, self.frames = typestore(), frames or RosFrames()
         self._tmp = self.path.with_name(f".{self.path.name}.partial")
         if self._tmp.exists():
@@ -176,3 +176,51 @@ class ResultBag(CommitOnSuccess):
             self._writer.close()
         finally:
             shutil.rmtree(self._tmp, ignore_errors=True)
+
+
+def write_stereo_bag(path, frames, rig, namespace: str = "/stereo", frame_id: str = "camera_left_optical",
+                     t0_ns: int = 1_700_000_000_000_000_000) -> int:  # fmt: skip
+    """Write stereo frames as a rosbag2 (MCAP) the way a stereo driver records them:
+    ``<namespace>/{left,right}/image_raw`` (``sensor_msgs/Image``, bgr8) and
+    ``<namespace>/{left,right}/camera_info`` (:func:`f2f_track.ros.messages.camera_info_message`),
+    stamped ``t0_ns + t_s``. For testing a pipeline or the node on a rendered dive. Written whole
+    or not at all (a hidden folder renamed onto ``path``); returns the number of frames."""
+    import os
+    import shutil
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from f2f_track.io.outputs import check_bag_output
+    from f2f_track.ros.messages import camera_info_message, typestore
+
+    path = Path(path)
+    check_bag_output(path, force=True)
+    tmp = path.with_name(f".{path.name}.partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    ts = typestore()
+    Image, Header, Time = (ts.types[n] for n in ("sensor_msgs/msg/Image", "std_msgs/msg/Header",
+                                                 "builtin_interfaces/msg/Time"))  # fmt: skip
+    n = 0
+    try:
+        with Writer(tmp, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+            kinds = (("image_raw", Image.__msgtype__), ("camera_info", "sensor_msgs/msg/CameraInfo"))
+            conns = {(v, k): w.add_connection(f"{namespace}/{v}/{k}", t, typestore=ts)
+                     for v in ("left", "right") for k, t in kinds}  # fmt: skip
+            for frame in frames:
+                t_ns = t0_ns + int(round(frame.t_s * 1e9))
+                head = Header(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=frame_id)
+                for view, img in (("left", frame.left), ("right", frame.right)):
+                    data = np.ascontiguousarray(img).reshape(-1)
+                    msg = Image(header=head, height=img.shape[0], width=img.shape[1], encoding="bgr8",
+                                is_bigendian=0, step=img.shape[1] * 3, data=data)  # fmt: skip
+                    w.write(conns[(view, "image_raw")], t_ns, ts.serialize_cdr(msg, Image.__msgtype__))
+                    info = camera_info_message(ts, rig, view, head)
+                    w.write(conns[(view, "camera_info")], t_ns, ts.serialize_cdr(info, info.__msgtype__))
+                n += 1
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if path.exists():
+        shutil.rmtree(path)
+    os.replace(tmp, path)
+    return n

@@ -33,8 +33,8 @@ import numpy as np
 
 from f2f_track.rig import StereoRig
 
-__all__ = ["RosFrames", "rig_from_camera_info", "ros_pose_covariance", "result_messages", "TOPICS",
-           "camera_motion_from_odometry", "typestore", "stamp_ns", "NodeCore", "RclpyTypes"]  # fmt: skip
+__all__ = ["RosFrames", "camera_info_message", "rig_from_camera_info", "ros_pose_covariance", "result_messages",
+           "TOPICS", "camera_motion_from_odometry", "typestore", "stamp_ns", "NodeCore", "RclpyTypes"]  # fmt: skip
 
 #: output topic -> message type
 TOPICS = {
@@ -83,6 +83,26 @@ def _camera_info_doc(msg, source: str):
               "distortion_coefficients": mat(d, 1, d.size), "rectification_matrix": mat(msg.r, 3, 3),
               "projection_matrix": mat(msg.p, 3, 4)}  # fmt: skip
     return Doc(fields, source)
+
+
+def camera_info_message(ts, rig: StereoRig, view: str, header):
+    """The ``sensor_msgs/CameraInfo`` of one camera of ``rig`` (``view``: ``"left"`` or
+    ``"right"``), with the rectification ``R`` and projection ``P`` of the pair, as a stereo
+    driver publishes them: :func:`rig_from_camera_info` reads the rig back from the two."""
+    from f2f_track.io.calib_ros import ros_distortion
+
+    if view not in ("left", "right"):
+        raise ValueError(f"view must be 'left' or 'right', got {view!r}")
+    cam = rig.left if view == "left" else rig.right
+    rect = rig.rectification
+    R, P = (rect.R1, rect.P1) if view == "left" else (rect.R2, rect.P2)
+    model, D = ros_distortion(cam)
+    D = np.asarray(D, dtype=np.float64)
+    CameraInfo, ROI = ts.types["sensor_msgs/msg/CameraInfo"], ts.types["sensor_msgs/msg/RegionOfInterest"]
+    return CameraInfo(header=header, height=cam.size[1], width=cam.size[0], distortion_model=model, d=D,
+                      k=cam.K.ravel().astype(np.float64), r=np.asarray(R, dtype=np.float64).ravel(),
+                      p=np.asarray(P, dtype=np.float64).ravel(), binning_x=0, binning_y=0,
+                      roi=ROI(x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))  # fmt: skip
 
 
 def rig_from_camera_info(left, right, source: str = "camera_info") -> StereoRig:

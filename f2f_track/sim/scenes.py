@@ -66,7 +66,7 @@ def scenario_frames(
 ):
     """Render every frame of a :class:`~f2f_track.sim.scenarios.Scenario` (its poses and
     articulated shapes, one water for the whole dive, a slow flutter kick): an iterator of
-    :class:`~f2f_track.app.image_replay.StereoFrame` (with ``with_render``, of ``(frame, StereoRender)``
+    :class:`~f2f_track.io.images.StereoFrame` (with ``with_render``, of ``(frame, StereoRender)``
     pairs, for the rendered keypoints and their visibility). The scenario's own detections are not
     used; its ground truth stays valid for what a detector finds in these images."""
     from f2f_track.io.images import StereoFrame

@@ -157,3 +157,28 @@ def test_a_killed_simulate_keeps_the_previous_log(tmp_path):
     proc.wait()
     assert proc.returncode == -signal.SIGKILL
     assert log.read_bytes() == before and len(read_log(log)) == 30
+
+
+def test_a_result_bag_replaces_only_a_rosbag2_folder_and_only_with_force(tmp_path):
+    from f2f_track.io.outputs import check_bag_output
+
+    check_bag_output(tmp_path / "new")  # nothing there: fine
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+    with pytest.raises(OutputError, match="exists; pass --force"):
+        check_bag_output(bag)
+    check_bag_output(bag, force=True)
+    other = tmp_path / "photos"
+    other.mkdir()
+    (other / "keep.jpg").write_bytes(b"x")
+    with pytest.raises(OutputError, match="not a rosbag2 folder"):
+        check_bag_output(other, force=True)  # force never deletes a folder that is not a bag
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(OutputError, match="not a rosbag2 folder"):
+        check_bag_output(tmp_path / "afile", force=True)
+    with pytest.raises(OutputError, match="is also an input"):
+        check_bag_output(bag, [bag], force=True)
+    (tmp_path / "link").symlink_to(bag)
+    with pytest.raises(OutputError):
+        check_bag_output(tmp_path / "link", force=True)
