@@ -26,8 +26,7 @@ from f2f_track.app.cli import main as cli
 from f2f_track.detect import RENDER_MODEL
 from f2f_track.io import load_rig
 from f2f_track.io.log import read_log
-from f2f_track.ros import typestore
-from f2f_track.ros.bag import write_stereo_bag
+from f2f_track.ros.bag import read_bag_messages, write_stereo_bag
 from f2f_track.shipped import shipped
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
@@ -41,8 +40,6 @@ def main() -> int:
     ap.add_argument("--scenario", default="station_keeping", choices=tuple(SCENARIOS))
     ap.add_argument("--seed", type=int, default=3)
     args = ap.parse_args()
-    from rosbags.highlevel import AnyReader
-
     rig = load_rig(shipped("calib", "paper_640x480.yaml"))
     spec = dataclasses.replace(SCENARIOS[args.scenario], duration_s=args.frames / 15.0)
     sc = make_scenario(spec, rig, DetectorModel(), seed=args.seed)
@@ -64,12 +61,7 @@ def main() -> int:
         assert abs(log.t_s[j] - t_ns / 1e9) < 1e-6, t_ns
         return log.estimates[j], log.commands[j]
 
-    ts = typestore()
-    got: dict[str, list] = {}
-    with AnyReader([results], default_typestore=ts) as reader:
-        types = {c.topic: c.msgtype for c in reader.connections}
-        for conn, t_ns, raw in reader.messages():
-            got.setdefault(conn.topic, []).append((t_ns, reader.deserialize(raw, conn.msgtype)))
+    types, got = read_bag_messages(results)
     print(f"3. {results}: topic, type, messages (the log: {len(log)} frames, "
           f"{sum(e is not None and e.status != 'lost' for e in log.estimates)} with an estimate)")  # fmt: skip
     for topic in sorted(types):

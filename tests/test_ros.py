@@ -41,10 +41,10 @@ def test_the_rig_comes_from_the_bags_camera_info(dive_bag, paper_rig):
 
 
 def test_track_bag_writes_standard_messages_equal_to_the_json(dive_bag, tmp_path, capsys):
-    from rosbags.highlevel import AnyReader
 
     from f2f_track.app.cli import main
     from f2f_track.detect import RENDER_MODEL
+    from f2f_track.ros.bag import read_bag_messages
 
     out, bag = tmp_path / "out", tmp_path / "results"
     argv = ["track", "--bag", str(dive_bag), "--left-topic", "/stereo/left/image_raw", "--right-topic",
@@ -63,12 +63,7 @@ def test_track_bag_writes_standard_messages_equal_to_the_json(dive_bag, tmp_path
     ests = _Near()
     n_est = sum(e is not None and e.status != "lost" for e in log.estimates)
     assert n_est >= N_FRAMES // 2
-    ts = typestore()
-    got: dict[str, list] = {}
-    with AnyReader([bag], default_typestore=ts) as reader:
-        types = {c.topic: c.msgtype for c in reader.connections}
-        for conn, t_ns, raw in reader.messages():
-            got.setdefault(conn.topic, []).append((t_ns, reader.deserialize(raw, conn.msgtype)))
+    types, got = read_bag_messages(bag)
     assert types["/f2f_track/diver_pose"] == "geometry_msgs/msg/PoseWithCovarianceStamped"
     assert types["/f2f_track/camera_twist"] == types["/f2f_track/vehicle_twist"] == "geometry_msgs/msg/TwistStamped"
     assert types["/tf"] == "tf2_msgs/msg/TFMessage" and types["/f2f_track/status"] == "diagnostic_msgs/msg/DiagnosticArray"

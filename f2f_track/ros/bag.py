@@ -17,7 +17,7 @@ import numpy as np
 from f2f_track.errors import ImageError
 from f2f_track.io.outputs import CommitOnSuccess
 
-__all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic", "write_stereo_bag"]
+__all__ = ["BagPairs", "ResultBag", "rig_from_bag", "info_topic", "write_stereo_bag", "read_bag_messages"]
 
 
 class BagPairs:
@@ -86,11 +86,12 @@ class BagPairs:
 def _open(path: Path):
     try:
         from rosbags.highlevel import AnyReader
-        from rosbags.typesys import Stores, get_typestore
+
+        from f2f_track.ros.messages import typestore
     except ImportError:
         raise ImageError("reading bags needs the rosbags package: pip install 'f2f_track[bags]'") from None
     try:
-        reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader = AnyReader([path], default_typestore=typestore())
         reader.open()
     except Exception as exc:  # rosbags raises several reader errors for a bad bag
         raise ImageError(f"{path}: cannot open as a ROS bag ({exc})") from None
@@ -224,3 +225,18 @@ def write_stereo_bag(path, frames, rig, namespace: str = "/stereo", frame_id: st
         shutil.rmtree(path)
     os.replace(tmp, path)
     return n
+
+
+def read_bag_messages(path) -> tuple[dict[str, str], dict[str, list]]:
+    """Every message of a bag, deserialised with the standard types: ``(types, messages)``,
+    ``types`` topic -> message type, ``messages`` topic -> ``[(t_ns, message), ...]`` in bag
+    order. For reading a result bag back (tests, scripts); a robot reads topics, not this."""
+    reader = _open(Path(path))
+    try:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        messages: dict[str, list] = {}
+        for conn, t_ns, raw in reader.messages():
+            messages.setdefault(conn.topic, []).append((t_ns, reader.deserialize(raw, conn.msgtype)))
+    finally:
+        reader.close()
+    return types, messages
