@@ -28,3 +28,18 @@ def test_the_demo_figures_are_written(tmp_path):
     for name in ("setpoints.png", "error.png", "status.png"):
         p = tmp_path / "side_on_10px" / name
         assert p.is_file() and p.stat().st_size > 10_000  # a drawn figure, not an empty canvas
+
+
+def test_each_servo_run_has_its_own_line():
+    """The tracker runs once per camera-motion source: every (method, camera motion) is drawn
+    differently, and the legend can tell them apart."""
+    from types import SimpleNamespace
+
+    from f2f_track.app.cli import CAMERA_MOTIONS
+    from f2f_track.app.plots import servo_style
+
+    runs = [SimpleNamespace(method=m, spec=SimpleNamespace(camera_motion="none"))
+            for m in ("perfect", "kalman", "per-frame")]  # fmt: skip
+    runs += [SimpleNamespace(method="tracker", spec=SimpleNamespace(camera_motion=c)) for c in CAMERA_MOTIONS]
+    styles = [tuple(sorted(servo_style(r).items())) for r in runs]
+    assert len(set(styles)) == len(styles)

@@ -164,6 +164,13 @@ def replay_figures(report, log, rig, out_dir, error: bool = True) -> list[Path]:
 
 
 _SERVO_COLOURS = {"perfect": "black", "tracker": "tab:blue", "kalman": "tab:orange", "per-frame": "tab:red"}
+#: The tracker runs once per camera-motion source: the same colour, told apart by the line.
+_CAMERA_MOTION_LINES = {"none": "-", "odometry": "--", "commanded": ":"}
+
+
+def servo_style(run) -> dict:
+    """Line colour (by method) and style (by the camera motion the method was given) of a run."""
+    return {"color": _SERVO_COLOURS.get(run.method), "ls": _CAMERA_MOTION_LINES.get(run.spec.camera_motion, "-.")}
 
 
 def servo_figures(runs: dict, out_dir) -> list[Path]:
@@ -176,9 +183,10 @@ def servo_figures(runs: dict, out_dir) -> list[Path]:
     paths = []
     fig, ax = plt.subplots(figsize=(6.5, 6))
     for name, run in runs.items():
-        c = _SERVO_COLOURS.get(run.method, None)
+        style = servo_style(run)
+        c = style["color"]
         xz = run.cam2world[:, [0, 2], 3]
-        ax.plot(xz[:, 0], xz[:, 1], color=c, label=f"robot: {name}")
+        ax.plot(xz[:, 0], xz[:, 1], **style, label=f"robot: {name}")
         step = max(int(2.0 / (run.t_s[1] - run.t_s[0])), 1)
         heading = run.cam2world[::step][:, [0, 2], 2]
         ax.quiver(xz[::step, 0], xz[::step, 1], heading[:, 0], heading[:, 1], color=c, scale=12, width=0.004)
@@ -193,11 +201,11 @@ def servo_figures(runs: dict, out_dir) -> list[Path]:
     paths.append(_save(plt, fig, out / "trajectory.png"))
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     for name, run in runs.items():
-        c = _SERVO_COLOURS.get(run.method, None)
-        axes[0].plot(run.t_s, run.pos_err_m, color=c, label=name)
-        axes[1].plot(run.t_s, run.facing_err_deg, color=c, label=name)
+        style = servo_style(run)
+        axes[0].plot(run.t_s, run.pos_err_m, **style, label=name)
+        axes[1].plot(run.t_s, run.facing_err_deg, **style, label=name)
         d = run.twist - run.twist_perfect
-        axes[2].plot(run.t_s, np.linalg.norm(d[:, :3], axis=1), color=c, label=name)
+        axes[2].plot(run.t_s, np.linalg.norm(d[:, :3], axis=1), **style, label=name)
     axes[0].axhline(0.3, color="gray", ls=":")
     axes[1].axhline(20.0, color="gray", ls=":")
     axes[0].set_ylabel("to standoff point, m")
