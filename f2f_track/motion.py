@@ -19,9 +19,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.se3 import pose_adjoint
+from f2f_track.se3 import exp_twist, log_twist, pose_adjoint, to_gtsam_order
 
-__all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator"]
+__all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator", "relative_error_motion",
+           "commanded_camera_motion"]
 
 _RIGID_TOL = 1e-6
 _EYE3 = np.eye(3)
@@ -41,6 +42,31 @@ class CameraMotion(NamedTuple):
 
     cam2prevcam: np.ndarray
     covariance: np.ndarray
+
+
+def relative_error_motion(cam2prevcam, rel_sigma: float, floor_sigma: float = 1e-3) -> CameraMotion:
+    """A measured or assumed motion with a covariance of ``rel_sigma`` of its own size per axis
+    (plus ``floor_sigma``, rad or m): the standard deviation of each twist component is
+    ``rel_sigma * |component| + floor_sigma``, diagonal, in the tracker's order (rotation first)."""
+    if not (math.isfinite(rel_sigma) and rel_sigma >= 0 and math.isfinite(floor_sigma) and floor_sigma > 0):
+        raise ValueError(f"need rel_sigma >= 0 and floor_sigma > 0, got {rel_sigma!r}, {floor_sigma!r}")
+    T = np.asarray(cam2prevcam, dtype=np.float64)
+    sigma = np.abs(log_twist(T)) * rel_sigma + floor_sigma  # linear first
+    return CameraMotion(T, to_gtsam_order(np.diag(sigma**2)))
+
+
+def commanded_camera_motion(twist_cam, dt_s: float, rel_sigma: float = 0.3) -> CameraMotion:
+    """The camera's motion over ``dt_s`` had it moved exactly as commanded: the twist ``(vx, vy,
+    vz, wx, wy, wz)`` in the left optical frame (as :meth:`Tracker.ibvs` gives it) integrated for
+    the interval, with ``rel_sigma`` of its size as the error (the vehicle's own dynamics, its
+    speed limits, a current). For a robot without odometry: feed the command it acted on over the
+    interval as the next frame's ``camera_motion`` (docs/conventions.md)."""
+    if not (math.isfinite(dt_s) and dt_s >= 0):
+        raise ValueError(f"dt_s must be a finite interval >= 0, got {dt_s!r}")
+    twist = np.asarray(twist_cam, dtype=np.float64)
+    if twist.shape != (6,) or not np.isfinite(twist).all():
+        raise ValueError(f"twist_cam must be 6 finite numbers (vx, vy, vz, wx, wy, wz), got {twist_cam!r}")
+    return relative_error_motion(exp_twist(twist, dt_s), rel_sigma)
 
 
 @dataclass(frozen=True)

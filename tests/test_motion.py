@@ -58,3 +58,26 @@ def test_accumulator_composes_and_forgets_on_an_unknown_call():
     assert acc.take() is None
     acc.add(CameraMotion(B, COV))
     np.testing.assert_allclose(acc.take().cam2prevcam, B)
+
+
+def test_the_commanded_twist_integrated_is_a_usable_camera_motion():
+    from f2f_track.motion import commanded_camera_motion
+    from f2f_track.se3 import exp_twist
+
+    twist = np.array([0.2, 0.0, -0.1, 0.0, 0.3, 0.0])  # linear first, the camera's own axes
+    motion = commanded_camera_motion(twist, 0.1, rel_sigma=0.5)
+    np.testing.assert_allclose(motion.cam2prevcam, exp_twist(twist, 0.1))
+    sigma = np.sqrt(np.diag(motion.covariance))  # rotation first
+    np.testing.assert_allclose(sigma[[1, 3, 5]], 0.5 * np.array([0.03, 0.02, 0.01]) + 1e-3, rtol=1e-6)
+    np.testing.assert_allclose(sigma[[0, 2, 4]], 1e-3)
+    checked, reason = check_camera_motion(motion, 0.1, MotionLimits())
+    assert checked is not None and reason == ""
+    still = commanded_camera_motion(np.zeros(6), 0.1)
+    np.testing.assert_allclose(still.cam2prevcam, np.eye(4))
+    for bad in ([np.nan] * 6, [0.1] * 5):
+        with pytest.raises(ValueError, match="twist_cam"):
+            commanded_camera_motion(bad, 0.1)
+    with pytest.raises(ValueError, match="dt_s"):
+        commanded_camera_motion(twist, -0.1)
+    with pytest.raises(ValueError, match="rel_sigma"):
+        commanded_camera_motion(twist, 0.1, rel_sigma=-1.0)

@@ -143,6 +143,20 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
         for conn, t_ns, raw in reader.messages(connections=conns):
             want.append((t_ns, reader.deserialize(raw, conn.msgtype).pose.pose.position))
     assert [t for t, _ in poses] == [t for t, _ in want] and len(poses) >= N_FRAMES // 2
+
+    # without odometry, the twist published for the previous frame becomes the next frame's motion
+    told = NodeCore(KeypointDetector.load(RENDER_MODEL), ts, command_as_motion=True, sigma_px=4.0)
+    commanded = 0
+    for t_ns in sorted(msgs):
+        m = msgs[t_ns]
+        had_command = told._last_command is not None
+        out = told.process(t_ns, message_to_cvimage(m["/stereo/left/image_raw"], "bgr8"),
+                           message_to_cvimage(m["/stereo/right/image_raw"], "bgr8"), m["/stereo/left/camera_info"],
+                           m["/stereo/right/camera_info"])  # fmt: skip
+        commanded += had_command
+        assert ("camera_twist" in out) == (told._last_command is not None)
+    assert commanded >= N_FRAMES // 2 and told.stats["camera_motion"] == commanded
+    assert told.tracker.stats["camera_motion_rejected"] == 0 and core.stats["camera_motion"] == 0
     for (_, a), (_, b) in zip(poses, want, strict=True):
         assert (a.x, a.y, a.z) == pytest.approx((b.x, b.y, b.z), abs=1e-9)
     assert core.stats["frames"] == N_FRAMES and core.rig is not None

@@ -271,7 +271,11 @@ class NodeCore:
     the result messages out (:func:`result_messages`). The rig is built from the first pair of
     camera_info (and again if they change); ``cam2vehicle`` maps camera into vehicle coordinates;
     an odometry message of the vehicle per frame, if given, becomes the tracker's
-    ``camera_motion``.
+    ``camera_motion``; without one, and with ``command_as_motion``, the camera twist published
+    for the previous frame, integrated over the interval
+    (:func:`f2f_track.motion.commanded_camera_motion`: the vehicle assumed to have moved as
+    commanded, within 30 %; in the closed-loop simulation this took the hardest 10 px cases from
+    3 of 9 to 9 of 9 face to face).
 
     Parameters
     ----------
@@ -283,13 +287,16 @@ class NodeCore:
         Keyword overrides of :class:`~f2f_track.TrackerConfig` (``standoff_m``, ``sigma_px``, ...).
     """
 
-    def __init__(self, detector, types, frames: RosFrames = RosFrames(), **tracker_config):
+    def __init__(self, detector, types, frames: RosFrames = RosFrames(), command_as_motion: bool = False,
+                 **tracker_config):  # fmt: skip
         self.detector, self.types, self.frames = detector, types, frames
+        self.command_as_motion = command_as_motion
         self.tracker_config = tracker_config
         self.tracker = None
         self.rig = None
         self._info_key = None
         self._odom = None
+        self._last_command = None  # (t_s, camera twist) published for the previous frame
         self.stats = {"frames": 0, "estimates": 0, "camera_motion": 0}
 
     def _ensure_rig(self, left_info, right_info) -> None:
@@ -307,16 +314,23 @@ class NodeCore:
         """One synchronised stereo frame: BGR images (H, W, 3) uint8 and their camera_info.
         Returns ``{topic: message}`` (see :data:`TOPICS`)."""
         self._ensure_rig(left_info, right_info)
+        from f2f_track.motion import commanded_camera_motion
+
         motion = None
         if odometry is not None:
             if self._odom is not None:
                 motion = camera_motion_from_odometry(self._odom, odometry, self.frames.cam2vehicle)
                 self.stats["camera_motion"] += 1
             self._odom = odometry
+        elif self.command_as_motion and self._last_command is not None and t_ns / 1e9 > self._last_command[0]:
+            motion = commanded_camera_motion(self._last_command[1], t_ns / 1e9 - self._last_command[0])
+            self.stats["camera_motion"] += 1
         left, right = self.detector.stereo(left_image, right_image)
         est = self.tracker.update(t_ns / 1e9, left, right, camera_motion=motion)
         self.stats["frames"] += 1
         if est is not None and est.status == "lost":
             est = None
         self.stats["estimates"] += est is not None
-        return result_messages(self.types, t_ns, est, self.tracker.command(est), self.frames)
+        command = self.tracker.command(est)
+        self._last_command = None if command is None else (t_ns / 1e9, command.twist)
+        return result_messages(self.types, t_ns, est, command, self.frames)

@@ -25,8 +25,9 @@ from f2f_track.errors import F2FError
 from f2f_track.estimate import Estimate
 from f2f_track.ibvs import ibvs_command
 from f2f_track.metrics import rotation_error_deg
+from f2f_track.motion import relative_error_motion
 from f2f_track.rig import StereoRig
-from f2f_track.se3 import exp_twist, log_twist, to_gtsam_order, twist_to_vehicle
+from f2f_track.se3 import exp_twist, log_twist, twist_to_vehicle
 from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
@@ -285,8 +286,7 @@ def _odometry(true_delta: np.ndarray, commanded: np.ndarray, spec: ServoSpec, rn
     else:
         xi = log_twist(true_delta)
         delta = exp_twist(xi + rng.normal(0.0, 1.0, 6) * (spec.odometry_noise_frac * np.abs(xi) + 1e-4))
-    sigma = np.abs(log_twist(delta)) * spec.odometry_noise_frac + 1e-3  # linear first
-    return delta, to_gtsam_order(np.diag(sigma**2))  # the tracker's order: rotation first
+    return tuple(relative_error_motion(delta, spec.odometry_noise_frac))
 
 
 def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: int = 0,

@@ -6,6 +6,7 @@ f2f_track:
     right_info_topic: /stereo/right/camera_info
     compressed: false            # true: sensor_msgs/CompressedImage on the image topics
     odometry_topic: ""           # nav_msgs/Odometry of the vehicle, for camera_motion; "" = none
+    camera_motion_from_command: false  # without odometry: the published camera twist, integrated, as camera_motion
     model: ""                    # "" = the default model for real images (BlazePose)
     standoff_m: 2.0
     sigma_px: 10.0

@@ -29,13 +29,15 @@ class F2FTrackNode(Node):
         p = {name: self.declare_parameter(name, default).value for name, default in (
             ("left_image_topic", "/stereo/left/image_raw"), ("right_image_topic", "/stereo/right/image_raw"),
             ("left_info_topic", "/stereo/left/camera_info"), ("right_info_topic", "/stereo/right/camera_info"),
-            ("compressed", False), ("odometry_topic", ""), ("model", ""), ("standoff_m", 2.0), ("sigma_px", 10.0),
+            ("compressed", False), ("odometry_topic", ""), ("camera_motion_from_command", False), ("model", ""),
+            ("standoff_m", 2.0), ("sigma_px", 10.0),
             ("sync_slop_s", 0.01), ("camera_frame", "camera_left_optical"), ("diver_frame", "diver"),
             ("vehicle_frame", "base_link"), ("cam2vehicle", [float(v) for v in np.eye(4).ravel()]))}  # fmt: skip
         frames = RosFrames(p["camera_frame"], p["diver_frame"], p["vehicle_frame"],
                            np.array(p["cam2vehicle"], dtype=np.float64).reshape(4, 4))  # fmt: skip
         detector = KeypointDetector.load(p["model"] or None)
-        self.core = NodeCore(detector, RclpyTypes(), frames, standoff_m=p["standoff_m"], sigma_px=p["sigma_px"])
+        self.core = NodeCore(detector, RclpyTypes(), frames, command_as_motion=bool(p["camera_motion_from_command"]),
+                             standoff_m=p["standoff_m"], sigma_px=p["sigma_px"])  # fmt: skip
         self.bridge = CvBridge()
         self.compressed = bool(p["compressed"])
         image_type = CompressedImage if self.compressed else Image
