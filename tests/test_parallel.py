@@ -115,3 +115,14 @@ def test_bench_servo_grid_in_parallel_equals_the_serial_run(tmp_path, capsys):
     assert main([*argv, "--workers", "2", "--json", str(tmp_path / "p.json")]) == 0
     s, p = (json.loads((tmp_path / f).read_text()) for f in ("s.json", "p.json"))
     assert len(s) == 2 * 4 and s == p
+
+
+def _dies(x: int) -> int:
+    import os
+
+    os._exit(3)  # a worker killed mid-task (out of memory, a segfault in a native library)
+
+
+def test_a_worker_that_dies_is_one_error_not_a_traceback():
+    with pytest.raises(F2FError, match="Dask cluster lost a task"):
+        run_tasks(_dies, [(0,), (1,)], ["a", "b"], None, workers=2)

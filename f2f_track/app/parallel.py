@@ -39,8 +39,9 @@ def _client(scheduler: str | None, workers: int | None):
     n = workers or os.cpu_count() or 1
     for name in ("distributed", "bokeh", "tornado"):  # the cluster's own start-up chatter
         logging.getLogger(name).setLevel(logging.WARNING)
+    # the scheduler's HTTP server on a free port: never the default 8787 another cluster may hold
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, silence_logs=logging.WARNING,
-                           scheduler_kwargs={"dashboard": False, "dashboard_address": None})  # fmt: skip
+                           dashboard_address=":0")  # fmt: skip
     return Client(cluster), cluster
 
 
@@ -71,6 +72,8 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], names: Sequence[str], schedu
         return out
     client, cluster = _client(scheduler, workers)  # DependencyError without Dask
     from distributed import as_completed
+    from distributed.comm.core import CommClosedError
+    from distributed.scheduler import KilledWorker
 
     try:
         futures = [client.submit(_named, fn, args, name, pure=False) for args, name in zip(tasks, names, strict=True)]
@@ -78,6 +81,8 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], names: Sequence[str], schedu
             if progress is not None:
                 progress(done)
         return client.gather(futures)
+    except (KilledWorker, CommClosedError, OSError) as exc:  # the cluster failed, not the task's code
+        raise F2FError(f"the Dask cluster lost a task ({type(exc).__name__}: {exc}); nothing was merged") from None
     finally:
         client.close()
         if cluster is not None:
