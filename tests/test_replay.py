@@ -97,3 +97,14 @@ def test_a_log_the_tracker_never_estimates_replays_and_says_so(tmp_path, paper_r
     assert all(np.isnan(s.err_median_px) for s in report.summaries.values())
     written = write_outputs(report, read_log(path), paper_rig, tmp_path / "out")
     assert all(p.exists() for p in written)
+
+
+def test_the_settling_time_counts_from_the_first_frame_whatever_the_clock(log, paper_rig):
+    """A bag's clock starts at seconds since 1970: the first second must still be left out."""
+    from f2f_track.app.evaluation import summarize
+
+    m = evaluate("tracker", paper_rig, log.t_s, log.left, log.right, log.true_setpoint_px(paper_rig, 2.0))
+    late = dataclasses.replace(m, t_s=m.t_s + 1.7e9)
+    a, b = summarize(m), summarize(late)
+    assert a.frames == b.frames < len(log.t_s) and a.availability == b.availability
+    assert a.err_median_px == b.err_median_px

@@ -136,8 +136,9 @@ def _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) ->
 
 
 def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
-    """Statistics over frames after ``settle_s``; availability = tracking or coasting."""
-    after = m.t_s >= settle_s
+    """Statistics over frames ``settle_s`` after the first (a log's clock may start anywhere: a
+    bag's is seconds since 1970); availability = tracking or coasting."""
+    after = (m.t_s - m.t_s[0]) >= settle_s if m.t_s.size else np.zeros(0, bool)
     avail = np.isin(m.status[after], ("tracking", "coasting"))
     e = m.setpoint_err_px[after]
     e = e[np.isfinite(e)]
