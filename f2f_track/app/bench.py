@@ -377,7 +377,12 @@ class MocapRow:
     """One motion-capture take in one pose at one noise level: every method's summary (against
     the instantaneous true setpoint), the take's rigid floor (median over the frames after the
     first second) and the tracker's learned shape against the take's mean shape (relative errors
-    of shoulder width, hip width and torso length, at the last estimate)."""
+    of shoulder width, hip width and torso length, at the last estimate).
+
+    ``data_bound_median_px``: what the data alone allow, the setpoint error of a prior-free shape
+    estimated with the true body frame known in every frame (:func:`data_only_shape`), median
+    after the first second; where it is far above the floor, no estimator reaches the floor
+    without a prior deciding what the data do not show (a hidden side, a depth)."""
 
     take: str
     pose: str
@@ -385,6 +390,23 @@ class MocapRow:
     summaries: tuple
     floor_median_px: float
     shape_rel_err: dict
+    data_bound_median_px: float = float("nan")
+
+
+def data_only_shape(rig: StereoRig, left, right, body2cam) -> np.ndarray:
+    """The shape (6, 3) the data alone give when the body frame is known: each frame's
+    triangulated keypoints mapped into its true body frame (``body2cam`` (N, 4, 4)), the
+    per-keypoint median over the frames; NaN for a keypoint no frame triangulates."""
+    import warnings
+
+    from f2f_track.body import invert_transform, transform_points
+    from f2f_track.stereo import triangulate
+
+    pts = [transform_points(invert_transform(T), triangulate(rig, left[j], right[j]).P_cam)
+           for j, T in enumerate(body2cam)]  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a keypoint never triangulated stays NaN
+        return np.nanmedian(np.array(pts).reshape(-1, 6, 3), axis=0)
 
 
 def _widths(S: np.ndarray) -> np.ndarray:
@@ -411,9 +433,16 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
     truth = _widths(sc.shape_body.mean(axis=0))
     rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
+    data_shape = data_only_shape(rig, sc.left[after], sc.right[after], sc.body2cam[after])
+    bound = float("inf")
+    if np.isfinite(data_shape).all():
+        truth_px = sc.true_setpoint_px(standoff_m)
+        data = rigid_floor_errors(np.broadcast_to(data_shape, sc.shape_body.shape), truth_px, rig.left, standoff_m)
+        bound = float(np.median(data[after]))
     return MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
                     float(np.median(floor[after])),
-                    dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)))  # fmt: skip
+                    dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)),
+                    bound)  # fmt: skip
 
 
 def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",

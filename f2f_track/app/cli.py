@@ -390,9 +390,11 @@ def _bench_mocap(args, rig) -> None:
           "self-occlusion")  # fmt: skip
     print("summed setpoint error (px) against the instantaneous truth, median after the first second; floor: the")
     print("take's rigid floor (its mean body-frame shape); shape: the tracker's learned shoulder / hip width and torso")
-    print("length against the take's mean, relative error")
-    print(f"{'take':34} {'pose':16} {'sigma':>5} {'tracker':>8} {'floor':>7} {'trk/floor':>9} {'per-frame':>10} "
-          f"{'pf/trk':>7} {'kalman':>8} {'avail':>7} {'shoulders':>9} {'hips':>6} {'torso':>6}")  # fmt: skip
+    print("length against the take's mean, relative error; data: what the data alone allow (a prior-free shape with")
+    print("the true body frame known), trk/bound: the tracker against max(floor, data)")
+    print(f"{'take':34} {'pose':16} {'sigma':>5} {'tracker':>8} {'floor':>7} {'trk/floor':>9} {'data':>7} "
+          f"{'trk/bound':>9} {'per-frame':>10} {'pf/trk':>7} {'kalman':>8} {'avail':>7} {'shoulders':>9} {'hips':>6} "
+          f"{'torso':>6}")  # fmt: skip
     n = len(args.bvh) * len(args.poses) * len(args.sigma_px)
     bar = _Progress(unit="runs")
     rows = bench_mocap(rig, args.bvh, args.poses, args.sigma_px, args.seed, args.standoff_m, args.duration_s,
@@ -401,10 +403,23 @@ def _bench_mocap(args, rig) -> None:
     for r in rows:
         t, k, pf = r.summaries
         e = r.shape_rel_err
+        bound = max(r.floor_median_px, r.data_bound_median_px)
         print(f"{r.take:34} {r.pose:16} {r.sigma_px:5.0f} {t.err_median_px:8.1f} {r.floor_median_px:7.1f} "
-              f"{t.err_median_px / r.floor_median_px:9.2f} {pf.err_median_px:10.1f} "
+              f"{t.err_median_px / r.floor_median_px:9.2f} {r.data_bound_median_px:7.1f} "
+              f"{t.err_median_px / bound:9.2f} {pf.err_median_px:10.1f} "
               f"{pf.err_median_px / t.err_median_px:7.1f} {k.err_median_px:8.1f} {t.availability:7.1%} "
               f"{e['shoulder_width']:+9.1%} {e['hip_width']:+6.1%} {e['torso_length']:+6.1%}")  # fmt: skip
+    for sigma in args.sigma_px:  # issue 11's figure (1.5x the floor at 2 px, 2x at 10 px) and its bound
+        mine = [r for r in rows if r.sigma_px == sigma]
+        limit = 1.5 if sigma <= 2.0 else 2.0
+        trk = [r.summaries[0].err_median_px for r in mine]
+        floor = [r.floor_median_px for r in mine]
+        bound = [max(r.floor_median_px, r.data_bound_median_px) for r in mine]
+        data_ok = sum(r.data_bound_median_px <= limit * r.floor_median_px for r in mine)
+        on_floor = sum(t <= limit * f for t, f in zip(trk, floor, strict=True))
+        on_bound = sum(t <= limit * b for t, b in zip(trk, bound, strict=True))
+        print(f"{sigma:g} px: tracker within {limit}x of the floor in {on_floor} of {len(mine)}; the data alone in "
+              f"{data_ok}; the tracker within {limit}x of max(floor, data) in {on_bound}")  # fmt: skip
     _write_rows_json(args.json, rows)
 
 
