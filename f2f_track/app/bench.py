@@ -429,16 +429,15 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     sigma_rig = detector.sigma_at(rig.size[0])
     runs = {m: run_method(m, sc, standoff_m, sigma_rig, keep_estimates=(m == "tracker")) for m in METHODS}
     after = sc.t_s >= 1.0
-    floor = rigid_floor_errors(sc.shape_body, sc.true_setpoint_px(standoff_m), rig.left, standoff_m)
+    truth_px = sc.true_setpoint_px(standoff_m)
+    floor = rigid_floor_errors(sc.shape_body, truth_px, rig.left, standoff_m)
     last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
     truth = _widths(sc.shape_body.mean(axis=0))
     rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
     data_shape = data_only_shape(rig, sc.left[after], sc.right[after], sc.body2cam[after])
     bound = float("inf")
-    if np.isfinite(data_shape).all():
-        truth_px = sc.true_setpoint_px(standoff_m)
-        data = rigid_floor_errors(np.broadcast_to(data_shape, sc.shape_body.shape), truth_px, rig.left, standoff_m)
-        bound = float(np.median(data[after]))
+    if np.isfinite(data_shape).all():  # the one shape against every frame, as the floor's mean shape is
+        bound = float(np.median(rigid_floor_errors(data_shape[None], truth_px, rig.left, standoff_m)[after]))
     return MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
                     float(np.median(floor[after])),
                     dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)),

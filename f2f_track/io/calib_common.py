@@ -30,7 +30,6 @@ def parse_yaml(path: Path, text: str):
         raise CalibrationError(f"not valid YAML: {exc}", source=str(path)) from None
 
 
-
 @contextlib.contextmanager
 def field_context(source: Path, fieldmap: Mapping[str, str]) -> Iterator[None]:
     """Re-raise a CalibrationError from rig/camera validation with the file and its field name."""

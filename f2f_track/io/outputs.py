@@ -118,6 +118,12 @@ def _same(a: Path, b: Path) -> bool:
         return False
 
 
+def _refuse_input(out: Path, inputs: list[Path]) -> None:
+    for inp in inputs:
+        if _same(out, inp) or out.resolve() == inp.resolve():
+            raise OutputError(f"{out}: is also an input; write the output elsewhere")
+
+
 def check_outputs(outputs: Iterable, inputs: Iterable = (), force: bool = False) -> None:
     """Refuse, before any work, outputs that are symlinks, folders where a file is expected, one
     of ``inputs`` (the same file, however named), or existing files without ``force``.
@@ -131,9 +137,7 @@ def check_outputs(outputs: Iterable, inputs: Iterable = (), force: bool = False)
             continue
         out = Path(out)
         _refuse_link(out)
-        for inp in ins:
-            if _same(out, inp) or out.resolve() == inp.resolve():
-                raise OutputError(f"{out}: is also an input; write the output elsewhere")
+        _refuse_input(out, ins)
         if out.is_dir():
             raise OutputError(f"{out}: is a folder, expected a file path")
         if out.exists() and not force:
@@ -146,9 +150,7 @@ def check_bag_output(path, inputs: Iterable = (), force: bool = False) -> None:
     or a file."""
     path = Path(path)
     _refuse_link(path)
-    for inp in (Path(p) for p in inputs if p is not None):
-        if _same(path, inp) or path.resolve() == inp.resolve():
-            raise OutputError(f"{path}: is also an input; write the output elsewhere")
+    _refuse_input(path, [Path(p) for p in inputs if p is not None])
     if path.exists():
         if not path.is_dir() or not (path / "metadata.yaml").is_file():
             raise OutputError(f"{path}: exists and is not a rosbag2 folder (no metadata.yaml); not replacing it")
