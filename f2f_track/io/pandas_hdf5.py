@@ -146,23 +146,25 @@ def _table(g, path: Path) -> Frame:
     return Frame(columns, names, _index(np.asarray(rows["index"]), path), np.hstack(values))
 
 
+def _multi(g, prefix: str, n: int) -> list[tuple[str, ...]]:
+    """A pandas MultiIndex of ``n`` levels stored as ``<prefix>_level<i>`` (the labels) and
+    ``<prefix>_label<i>`` (each entry's code into them): one tuple of strings per entry. ValueError
+    for codes that are not integers inside their level."""
+    levels = [[_text(x) for x in g[f"{prefix}_level{i}"][()]] for i in range(n)]
+    codes = [np.asarray(g[f"{prefix}_label{i}"][()]) for i in range(n)]
+    for c, lv in zip(codes, levels, strict=True):
+        if c.dtype.kind not in "iu" or c.shape != codes[0].shape or (c < 0).any() or (c >= len(lv)).any():
+            raise ValueError(f"{prefix}: a MultiIndex with missing or out-of-range level codes")
+    return [tuple(levels[i][c[j]] for i, c in enumerate(codes)) for j in range(codes[0].size)]
+
+
 def _fixed(g, path: Path) -> Frame:
     nlevels = int(g.attrs.get("axis0_nlevels", 1))
     names = [_text(g[f"axis0_level{i}"].attrs.get("name", b"")) for i in range(nlevels)] if nlevels > 1 else []
-    if nlevels > 1:
-        levels = [[_text(x) for x in g[f"axis0_level{i}"][()]] for i in range(nlevels)]
-        codes = [g[f"axis0_label{i}"][()] for i in range(nlevels)]
-        columns = [tuple(levels[i][c[j]] for i, c in enumerate(codes)) for j in range(len(codes[0]))]
-    else:
-        columns = [(_text(x),) for x in g["axis0"][()]]
+    columns = _multi(g, "axis0", nlevels) if nlevels > 1 else [(_text(x),) for x in g["axis0"][()]]
     n_index = int(g.attrs.get("axis1_nlevels", 1))
     if n_index > 1:  # a MultiIndex of strings: the parts of an image path
-        lv = [[_text(x) for x in g[f"axis1_level{i}"][()]] for i in range(n_index)]
-        cd = [np.asarray(g[f"axis1_label{i}"][()]) for i in range(n_index)]
-        if any(c.dtype.kind not in "iu" or (c < 0).any() or (c >= max(len(v), 1)).any() for c, v in zip(cd, lv,
-                                                                                                  strict=True)):
-            raise ValueError("a MultiIndex with missing or out-of-range level codes")
-        index = tuple("/".join(lv[i][c[j]] for i, c in enumerate(cd)) for j in range(len(cd[0])))
+        index = tuple("/".join(parts) for parts in _multi(g, "axis1", n_index))
     else:
         index = _index(g["axis1"][()], path)
     n_rows = len(index)
@@ -171,9 +173,7 @@ def _fixed(g, path: Path) -> Frame:
     for n in range(int(g.attrs["nblocks"])):
         block = _numeric(g[f"block{n}_values"][()], path, f"block{n}_values")
         if nlevels > 1:
-            lv = [[_text(x) for x in g[f"block{n}_items_level{i}"][()]] for i in range(nlevels)]
-            cd = [g[f"block{n}_items_label{i}"][()] for i in range(nlevels)]
-            items = [tuple(lv[i][c[j]] for i, c in enumerate(cd)) for j in range(len(cd[0]))]
+            items = _multi(g, f"block{n}_items", nlevels)
         else:
             items = [(_text(x),) for x in g[f"block{n}_items"][()]]
         if block.shape != (n_rows, len(items)):

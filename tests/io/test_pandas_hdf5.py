@@ -102,3 +102,23 @@ def test_no_frame_or_two_frames(tmp_path):
     h5py.File(empty, "w").close()
     with pytest.raises(LogFormatError, match=r"empty.h5: expected one pandas frame, found none"):
         read_dlc(empty)
+
+
+@pytest.mark.parametrize("dataset", ["axis1_label2", "axis0_label1", "block0_items_label1"])
+def test_a_multiindex_code_outside_its_level_is_refused_not_an_index_error(tmp_path, dataset):
+    """Labelled data's image-path index and the column labels are level codes into string
+    levels; a code past its level (a corrupt or crafted file) is the reader's error."""
+    import h5py
+
+    from f2f_track.io.pandas_hdf5 import read_pandas_hdf5
+
+    cols = pd.MultiIndex.from_product([["me"], ["nose", "neck"], ["x", "y"]], names=["scorer", "bodyparts", "coords"])
+    rows = pd.MultiIndex.from_tuples([("labeled-data", "v", "a.png"), ("labeled-data", "v", "b.png")])
+    path = tmp_path / "CollectedData_me.h5"
+    pd.DataFrame(np.arange(8.0).reshape(2, 4), index=rows, columns=cols).to_hdf(path, key="keypoints", mode="w")
+    assert read_pandas_hdf5(path).index == ("labeled-data/v/a.png", "labeled-data/v/b.png")
+    with h5py.File(path, "r+") as f:
+        codes = f["keypoints"][dataset]
+        codes[0] = 99
+    with pytest.raises(LogFormatError, match=r"CollectedData_me.h5: keypoints: .*out-of-range level codes"):
+        read_pandas_hdf5(path)
