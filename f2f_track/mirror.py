@@ -19,10 +19,13 @@ both turns share, with anatomical depths and the nose bridge in front of the che
 - ``dL = sum over keypoints and views of [rho(e') - rho(e)] / (2 sigma^2)``: ``e`` the squared
   reprojection error in rectified pixels, ``rho`` capped at three sigmas (outliers, swaps), ``sigma``
   the detection's noise with the template's own error (``model_sigma_m`` at the keypoint's
-  depth) added.
+  depth) added; with ``refit_iterations``, each hypothesis's pose is first fitted to the frame
+  within its own turn (a generalised likelihood ratio: the estimate comes fitted to the data by
+  the graph, its mirror does not, and unfitted the test backs whichever turn the graph holds).
 
 ``L``, accumulated with a forgetting time, is then a log-likelihood ratio of the estimate's turn
-over its mirror: positive when the images back the estimate.
+over its mirror: positive when the images back the estimate. Near facing the two turns part
+little, and ``L`` is held to what the images can show there (:meth:`MirrorTest.add`).
 """
 
 from __future__ import annotations
@@ -82,7 +85,84 @@ def template_from_shape(shape_body, anatomy_body) -> np.ndarray:
     return template
 
 
-def mirror_evidence(body2cam, template_body, rect, uv_rect_left, uv_rect_right, sigma_px, model_sigma_m) -> float:
+def _errors(R, c, template_body, rect, obs):
+    """Rectified image errors of the template at ``(R, c)``: left (du, dv), right (du, dv), the
+    keypoints about the centroid (6, 3) and the rectified points (6, 3); None where a keypoint is
+    at or behind the camera."""
+    A = template_body @ R.T
+    Q = (c + A) @ rect.R1.T
+    z = Q[:, 2]
+    if (z <= 0).any():
+        return None
+    f, cx, cy = rect.P1[0, 0], rect.P1[0, 2], rect.P1[1, 2]
+    u, v = f * Q[:, 0] / z + cx, f * Q[:, 1] / z + cy
+    obs_l, obs_r = obs
+    return (u - obs_l[:, 0], v - obs_l[:, 1]), (u - f * rect.baseline_m / z - obs_r[:, 0], v - obs_r[:, 1]), A, Q
+
+
+def _pinhole_jacobians(A, Q, rect):
+    """d(u, v, u_right)/d(dtheta, dt), each (6, 6), for left perturbations of the pose: a rotation
+    about the centroid and a translation (camera frame)."""
+    skew = np.zeros((6, 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -A[:, 2], A[:, 1], -A[:, 0]
+    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = A[:, 2], -A[:, 1], A[:, 0]
+    dQ = np.einsum("ij,njk->nik", rect.R1, np.concatenate([-skew, np.broadcast_to(np.eye(3), (6, 3, 3))], axis=2))
+    f, z = rect.P1[0, 0], Q[:, 2, None]
+    du = f / z * (dQ[:, 0] - Q[:, 0, None] / z * dQ[:, 2])
+    dv = f / z * (dQ[:, 1] - Q[:, 1, None] / z * dQ[:, 2])
+    return du, dv, du + f * rect.baseline_m / z**2 * dQ[:, 2]
+
+
+def _fit_cost(R, c, template_body, rect, obs, sigma2, cap, prior_w, iterations) -> float:
+    """The capped cost of one turn hypothesis, its pose fitted to the frame first.
+
+    ``iterations`` Gauss-Newton steps on a rotation about the centroid and a translation, held to
+    the start by a Gaussian prior of weights ``prior_w`` (6,), 1/sigma: the hypothesis is fitted
+    within its own turn, not into the other. A keypoint and view whose error is at the cap does
+    not pull (outliers, swaps). Returns ``sum over keypoints and views of min(e, cap) / (2
+    sigma^2)`` plus the prior's cost; inf where a keypoint is at or behind the camera."""
+    have = [np.isfinite(o[:, 0]) for o in obs]
+    w = 1.0 / np.sqrt(sigma2)
+    x = np.zeros(6)
+    for step in range(iterations + 1):
+        errors = _errors(R, c, template_body, rect, obs)
+        if errors is None:
+            return math.inf
+        (du_l, dv_l), (du_r, dv_r), A, Q = errors
+        e = [np.where(h, du**2 + dv**2, 0.0) for h, (du, dv) in zip(have, ((du_l, dv_l), (du_r, dv_r)), strict=True)]
+        if step == iterations:
+            data = ((np.minimum(e[0], cap) + np.minimum(e[1], cap)) / (2.0 * sigma2)).sum()
+            return float(data + 0.5 * ((prior_w * x) ** 2).sum())
+        use_l, use_r = ((h & (ek < cap)) * w for h, ek in zip(have, e, strict=True))
+        Ju, Jv, Jur = _pinhole_jacobians(A, Q, rect)
+        J = np.concatenate([Ju * use_l[:, None], Jv * use_l[:, None], Jur * use_r[:, None], Jv * use_r[:, None]])
+        r = np.nan_to_num(np.concatenate([du_l * use_l, dv_l * use_l, du_r * use_r, dv_r * use_r]))
+        dx = -np.linalg.solve(J.T @ J + np.diag(prior_w**2), J.T @ r + prior_w**2 * x)
+        x = x + dx
+        R, c = _so3_exp(dx[:3]) @ R, c + dx[3:]
+    raise AssertionError("unreachable: the last step returns")
+
+
+def _so3_exp(w) -> np.ndarray:
+    theta = float(np.linalg.norm(w))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if theta < 1e-9:
+        return np.eye(3) + K
+    return np.eye(3) + math.sin(theta) / theta * K + (1.0 - math.cos(theta)) / theta**2 * K @ K
+
+
+def mirror_evidence(
+    body2cam,
+    template_body,
+    rect,
+    uv_rect_left,
+    uv_rect_right,
+    sigma_px,
+    model_sigma_m,
+    refit_iterations: int = 0,
+    refit_sigma_rad: float = 0.15,
+    refit_sigma_m: float = 0.1,
+) -> float:
     """One frame's log-likelihood ratio of the estimated turn over its mirror.
 
     Parameters
@@ -100,29 +180,33 @@ def mirror_evidence(body2cam, template_body, rect, uv_rect_left, uv_rect_right, 
         Each detection's noise, rectified pixels.
     model_sigma_m : ndarray (6,)
         How far each template keypoint may be from the diver's own, metres.
+    refit_iterations : int
+        Gauss-Newton steps fitting each hypothesis's pose to this frame before it is scored (a
+        generalised likelihood ratio), each held to its start with ``refit_sigma_rad`` and
+        ``refit_sigma_m``. 0: both scored where they are. The estimate is fitted to the data
+        (through the graph, with its own shape) and its mirror is not: unfitted, the test
+        favours whichever turn the graph holds, and a graph that slid into the mirror turn was
+        backed by it (docs/tracker.md, "The mirror test").
 
     Returns
     -------
     float
         0 where either hypothesis puts a keypoint behind the camera.
     """
-    c = body2cam[:3, 3]
-    R = body2cam[:3, :3]
-    P = np.concatenate([c + template_body @ R.T, c + template_body @ mirror_rotation(R, c).T]) @ rect.R1.T  # (12, 3)
-    z = P[:, 2]
+    c = np.asarray(body2cam[:3, 3], dtype=np.float64)
+    R = np.asarray(body2cam[:3, :3], dtype=np.float64)
+    obs = (np.asarray(uv_rect_left, dtype=np.float64), np.asarray(uv_rect_right, dtype=np.float64))
+    z = (c + template_body @ R.T) @ rect.R1.T[:, 2]
     if (z <= 0).any():
         return 0.0
-    f, cx, cy = rect.P1[0, 0], rect.P1[0, 2], rect.P1[1, 2]
-    u, v = f * P[:, 0] / z + cx, f * P[:, 1] / z + cy
-    u_right = u - f * rect.baseline_m / z
-    sigma2 = np.tile(sigma_px**2, 2) + (np.tile(model_sigma_m, 2) * f / z) ** 2
+    sigma2 = sigma_px**2 + (model_sigma_m * rect.P1[0, 0] / z) ** 2
     cap = _CAP_SIGMAS**2 * sigma2
-    obs_l, obs_r = np.tile(uv_rect_left, (2, 1)), np.tile(uv_rect_right, (2, 1))
-    e = np.minimum((u - obs_l[:, 0]) ** 2 + (v - obs_l[:, 1]) ** 2, cap)
-    e = np.nan_to_num(e, nan=0.0) + np.nan_to_num(np.minimum((u_right - obs_r[:, 0]) ** 2 + (v - obs_r[:, 1]) ** 2,
-                                                             cap), nan=0.0)  # fmt: skip
-    e = e / (2.0 * sigma2)
-    return float(e[6:].sum() - e[:6].sum())
+    prior_w = np.r_[np.full(3, 1.0 / refit_sigma_rad), np.full(3, 1.0 / refit_sigma_m)]
+    e_est = _fit_cost(R, c, template_body, rect, obs, sigma2, cap, prior_w, refit_iterations)
+    e_mir = _fit_cost(mirror_rotation(R, c), c, template_body, rect, obs, sigma2, cap, prior_w, refit_iterations)
+    if not (math.isfinite(e_est) and math.isfinite(e_mir)):
+        return 0.0
+    return e_mir - e_est
 
 
 def facing_deviation_rad(body2cam: np.ndarray) -> float:
@@ -147,6 +231,7 @@ class MirrorThresholds:
     flip_below: float = -6.0
     min_deviation_rad: float = math.radians(10.0)
     bound: float = 20.0
+    full_bound_deviation_rad: float = math.radians(30.0)
 
 
 @dataclass
@@ -158,11 +243,19 @@ class MirrorTest:
     log_ratio: float = 0.0
     last_t_s: float | None = None
 
-    def add(self, t_s: float, evidence: float) -> None:
+    def add(self, t_s: float, evidence: float, deviation_rad: float | None = None) -> None:
+        """Accumulate one frame's ``evidence`` for an estimate turned ``deviation_rad`` from
+        facing the camera (None: far from facing). The two turns part by twice the deviation: near
+        facing the images tell them apart little, and an estimate that passes there may come out
+        on either side whatever it had shown before; so the ratio is held within ``bound * min(1,
+        (deviation / full_bound_deviation_rad)^2)``, the order of what the images can show there."""
         s = self.settings
         if self.last_t_s is not None:
             self.log_ratio *= math.exp(-max(t_s - self.last_t_s, 0.0) / s.tau_s)
-        self.log_ratio = min(max(self.log_ratio + evidence, -s.bound), s.bound)
+        bound = s.bound
+        if deviation_rad is not None and s.full_bound_deviation_rad > 0:
+            bound *= min(1.0, (deviation_rad / s.full_bound_deviation_rad) ** 2)
+        self.log_ratio = min(max(self.log_ratio + evidence, -bound), bound)
         self.last_t_s = t_s
 
     def ambiguous(self, body2cam: np.ndarray) -> bool:

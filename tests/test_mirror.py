@@ -50,7 +50,7 @@ def test_points_in_the_chest_plane_keep_their_image_and_swap_their_depths():
     assert P[2] - c[2] == pytest.approx(-(P_m[2] - c[2]))
 
 
-def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15, body=SHAPE, template=SHAPE):
+def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15, body=SHAPE, template=SHAPE, refit=0):
     rng = np.random.default_rng(seed)
     P = T_truth[:3, 3] + body @ T_truth[:3, :3].T
     left, right = project_stereo(rig, P)
@@ -62,17 +62,35 @@ def _evidence(rig, T_truth, T_estimate, sigma_px, seed, frames=15, body=SHAPE, t
         pts = triangulate(rig, ln, rn)
         sigma = np.full(6, sigma_px * rig.rectification.f_px / rig.left.K[0, 0])
         total += mirror_evidence(T_estimate, template, rig.rectification, pts.uv_rect_left, pts.uv_rect_right, sigma,
-                                 np.full(6, 0.02))  # fmt: skip
+                                 np.full(6, 0.02), refit)  # fmt: skip
     return total
 
 
+@pytest.mark.parametrize("refit", [0, 3])
 @pytest.mark.parametrize("seed", [0, 1])
-def test_a_second_of_10px_detections_backs_the_true_turn(paper_rig, seed):
+def test_a_second_of_10px_detections_backs_the_true_turn(paper_rig, seed, refit):
     T = _turned("upright_facing", 1, 35.0)
     T_mirror = T.copy()
     T_mirror[:3, :3] = mirror_rotation(T[:3, :3], T[:3, 3])
-    assert _evidence(paper_rig, T, T, 10.0, seed) > 6.0
-    assert _evidence(paper_rig, T, T_mirror, 10.0, seed) < -6.0
+    assert _evidence(paper_rig, T, T, 10.0, seed, refit=refit) > 6.0
+    assert _evidence(paper_rig, T, T_mirror, 10.0, seed, refit=refit) < -6.0
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize(("pose", "axis", "deg"), [("upright_facing", 1, 35.0), ("prone_facing", 0, 20.0)])
+def test_fitted_hypotheses_score_an_estimate_a_little_off_in_the_true_turn_as_the_true_turn(paper_rig, seed, pose,
+                                                                                          axis, deg):  # fmt: skip
+    """The estimate is fitted to the data and its mirror is not: each fitted to the frame first
+    (a generalised likelihood ratio), an estimate 4 + 4 degrees and 12 cm off the truth, in the
+    true turn, scores at least 70 % of what the truth itself scores; unfitted, it scored 20 % of
+    it (prone) or backed the mirror (-88 against +353 over 15 frames at 2 px, turned 35 degrees)."""
+    T = _turned(pose, axis, deg, 2.5)
+    off = T.copy()
+    off[:3, :3] = axis_rotation(2, np.radians(4.0)) @ axis_rotation(axis, np.radians(4.0)) @ T[:3, :3]
+    off[:3, 3] += [0.05, -0.04, 0.1]
+    exact = _evidence(paper_rig, T, T, 2.0, seed, refit=3)
+    assert exact > 100.0
+    assert _evidence(paper_rig, T, off, 2.0, seed, refit=3) > 0.7 * exact
 
 
 def test_the_bounded_ratio_turns_within_a_bound_and_says_ambiguous_only_when_it_matters():
@@ -88,6 +106,24 @@ def test_the_bounded_ratio_turns_within_a_bound_and_says_ambiguous_only_when_it_
     test = MirrorTest()
     assert test.ambiguous(T) and not test.ambiguous(canonical_body2cam("upright_facing", 3.5))
     assert facing_deviation_rad(T) == pytest.approx(np.radians(35.0))
+
+
+def test_the_ratio_is_held_to_what_the_images_can_show_near_facing():
+    """Near facing the two turns part little: the ratio is held within bound * (dev / 30 deg)^2,
+    so an estimate passing there does not carry the confidence it had far from facing."""
+    s = MirrorThresholds(bound=20.0, full_bound_deviation_rad=np.radians(30.0))
+    test = MirrorTest(s)
+    test.add(0.0, 50.0, np.radians(60.0))
+    assert test.log_ratio == 20.0
+    test.add(0.0, 0.0, np.radians(15.0))
+    assert test.log_ratio == pytest.approx(5.0)
+    test.add(0.0, -50.0, np.radians(10.0))
+    assert test.log_ratio == pytest.approx(-20.0 / 9.0)
+    test.add(0.0, -50.0)  # no deviation given: the whole bound
+    assert test.log_ratio == -20.0
+    flat = MirrorTest(MirrorThresholds(full_bound_deviation_rad=0.0))
+    flat.add(0.0, 50.0, np.radians(1.0))
+    assert flat.log_ratio == 20.0
 
 
 def _real_proportions() -> np.ndarray:

@@ -229,18 +229,26 @@ class MirrorConfig(MirrorThresholds):
     over its mirror, forgotten over ``tau_s``, held within ``+-bound``; ``ambiguous`` below
     ``ambiguous_below`` while the body is turned more than ``min_deviation_rad`` from facing; a
     re-initialisation below ``flip_below`` (:class:`~f2f_track.mirror.MirrorThresholds`); scored
-    every ``every`` frames."""
+    every ``every`` frames; each turn's pose fitted to the frame first in ``refit_iterations``
+    Gauss-Newton steps held to it within ``refit_sigma_rad``, ``refit_sigma_m``
+    (:func:`~f2f_track.mirror.mirror_evidence`)."""
 
     every: int = 3
+    refit_iterations: int = 3
+    refit_sigma_rad: float = 0.15
+    refit_sigma_m: float = 0.1
 
     def __post_init__(self):
-        _positive(self, "tau_s", "bound")
-        _non_negative(self, "min_deviation_rad")
+        _positive(self, "tau_s", "bound", "refit_sigma_rad", "refit_sigma_m")
+        _non_negative(self, "min_deviation_rad", "full_bound_deviation_rad")
         if not self.flip_below < self.ambiguous_below <= self.bound:
             raise ValueError(f"need flip_below < ambiguous_below <= bound, got {self.flip_below}, "
                              f"{self.ambiguous_below}, {self.bound}")  # fmt: skip
         if not isinstance(self.every, int) or self.every < 1:
             raise ValueError(f"every must be a positive integer, got {self.every!r}")
+        n = self.refit_iterations
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValueError(f"refit_iterations must be a non-negative integer, got {self.refit_iterations!r}")
 
 
 @dataclass(frozen=True)

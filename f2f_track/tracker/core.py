@@ -25,7 +25,7 @@ from f2f_track.graph.factors import relative_twist
 from f2f_track.ibvs import IBVSCommand
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, NOSE_BRIDGE
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.mirror import mirror_evidence, template_from_shape
+from f2f_track.mirror import facing_deviation_rad, mirror_evidence, template_from_shape
 from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
 from f2f_track.rig import StereoRig
 from f2f_track.setpoint import setpoint
@@ -497,8 +497,11 @@ class Tracker:
             nc = cfg.noise
             sigma = nc.sigma_px * self._geo.px_scale / np.maximum(lik, nc.pcutoff) ** nc.likelihood_power
             template = template_from_shape(estimate.shape_body, self._template * (torso / self._template_torso_m))
+            m = cfg.mirror
             tr.mirror.add(t_s, mirror_evidence(estimate.body2cam, template, self.rig.rectification, pts.uv_rect_left,
-                                               pts.uv_rect_right, sigma, _TEMPLATE_SIGMA_M))  # fmt: skip
+                                               pts.uv_rect_right, sigma, _TEMPLATE_SIGMA_M, m.refit_iterations,
+                                               m.refit_sigma_rad, m.refit_sigma_m),
+                          facing_deviation_rad(estimate.body2cam))  # fmt: skip
         if not tr.mirror.ambiguous(estimate.body2cam):
             return estimate
         return dataclasses.replace(estimate, orientation_ambiguous=True,
