@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from f2f_track.keypoints import NECK, NOSE_BRIDGE
+from f2f_track.se3 import so3_exp
 
 __all__ = [
     "mirror_rotation",
@@ -139,16 +140,8 @@ def _fit_cost(R, c, template_body, rect, obs, sigma2, cap, prior_w, iterations) 
         r = np.nan_to_num(np.concatenate([du_l * use_l, dv_l * use_l, du_r * use_r, dv_r * use_r]))
         dx = -np.linalg.solve(J.T @ J + np.diag(prior_w**2), J.T @ r + prior_w**2 * x)
         x = x + dx
-        R, c = _so3_exp(dx[:3]) @ R, c + dx[3:]
+        R, c = so3_exp(dx[:3]) @ R, c + dx[3:]
     raise AssertionError("unreachable: the last step returns")
-
-
-def _so3_exp(w) -> np.ndarray:
-    theta = float(np.linalg.norm(w))
-    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    if theta < 1e-9:
-        return np.eye(3) + K
-    return np.eye(3) + math.sin(theta) / theta * K + (1.0 - math.cos(theta)) / theta**2 * K @ K
 
 
 def mirror_evidence(

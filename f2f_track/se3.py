@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew", "pose_adjoint", "twist_to_vehicle"]
+__all__ = ["exp_twist", "log_twist", "to_gtsam_order", "skew", "so3_exp", "pose_adjoint", "twist_to_vehicle"]
 
 _SMALL = 1e-9
 
@@ -17,6 +17,11 @@ _SMALL = 1e-9
 def skew(w) -> np.ndarray:
     """The 3x3 matrix of ``w x .``."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def so3_exp(w) -> np.ndarray:
+    """The rotation ``Exp(w)`` (3, 3) of a rotation vector ``w`` (rad)."""
+    return _left_jacobian(np.asarray(w, dtype=np.float64))[0]
 
 
 def _left_jacobian(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

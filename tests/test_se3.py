@@ -4,7 +4,7 @@ import gtsam
 import numpy as np
 import pytest
 
-from f2f_track.se3 import exp_twist, log_twist, to_gtsam_order
+from f2f_track.se3 import exp_twist, log_twist, so3_exp, to_gtsam_order
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -25,3 +25,11 @@ def test_gtsam_order_swaps_the_halves():
     np.testing.assert_array_equal(to_gtsam_order(np.arange(6.0)), [3, 4, 5, 0, 1, 2])
     M = np.diag(np.arange(6.0))
     np.testing.assert_array_equal(np.diag(to_gtsam_order(M)), [3, 4, 5, 0, 1, 2])
+
+
+def test_so3_exp_is_the_rotation_of_exp_twist():
+    w = np.array([0.3, -0.2, 0.5])
+    R = so3_exp(w)
+    np.testing.assert_allclose(R, exp_twist(np.r_[0.0, 0.0, 0.0, w])[:3, :3], atol=1e-15)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(R @ w, w, atol=1e-12)  # the axis is kept
