@@ -87,60 +87,67 @@ def template_from_shape(shape_body, anatomy_body) -> np.ndarray:
 
 
 def _errors(R, c, template_body, rect, obs):
-    """Rectified image errors of the template at ``(R, c)``: left (du, dv), right (du, dv), the
-    keypoints about the centroid (6, 3) and the rectified points (6, 3); None where a keypoint is
-    at or behind the camera."""
-    A = template_body @ R.T
-    Q = (c + A) @ rect.R1.T
-    z = Q[:, 2]
+    """Rectified image errors of the template at each hypothesis ``(R[h], c[h])`` (R (H, 3, 3),
+    c (H, 3)): left (du, dv), right (du, dv), each (H, 6), the keypoints about the centroid
+    (H, 6, 3) and the rectified points (H, 6, 3); None where a keypoint of any is at or behind
+    the camera."""
+    A = template_body @ R.transpose(0, 2, 1)
+    Q = (c[:, None, :] + A) @ rect.R1.T
+    z = Q[..., 2]
     if (z <= 0).any():
         return None
     f, cx, cy = rect.P1[0, 0], rect.P1[0, 2], rect.P1[1, 2]
-    u, v = f * Q[:, 0] / z + cx, f * Q[:, 1] / z + cy
+    u, v = f * Q[..., 0] / z + cx, f * Q[..., 1] / z + cy
     obs_l, obs_r = obs
     return (u - obs_l[:, 0], v - obs_l[:, 1]), (u - f * rect.baseline_m / z - obs_r[:, 0], v - obs_r[:, 1]), A, Q
 
 
 def _pinhole_jacobians(A, Q, rect):
-    """d(u, v, u_right)/d(dtheta, dt), each (6, 6), for left perturbations of the pose: a rotation
-    about the centroid and a translation (camera frame)."""
-    skew = np.zeros((6, 3, 3))
-    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -A[:, 2], A[:, 1], -A[:, 0]
-    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = A[:, 2], -A[:, 1], A[:, 0]
-    dQ = np.einsum("ij,njk->nik", rect.R1, np.concatenate([-skew, np.broadcast_to(np.eye(3), (6, 3, 3))], axis=2))
-    f, z = rect.P1[0, 0], Q[:, 2, None]
-    du = f / z * (dQ[:, 0] - Q[:, 0, None] / z * dQ[:, 2])
-    dv = f / z * (dQ[:, 1] - Q[:, 1, None] / z * dQ[:, 2])
-    return du, dv, du + f * rect.baseline_m / z**2 * dQ[:, 2]
+    """d(u, v, u_right)/d(dtheta, dt), each (H, 6, 6), for left perturbations of each pose: a
+    rotation about the centroid and a translation (camera frame)."""
+    skew = np.zeros(A.shape + (3,))
+    skew[..., 0, 1], skew[..., 0, 2], skew[..., 1, 2] = -A[..., 2], A[..., 1], -A[..., 0]
+    skew[..., 1, 0], skew[..., 2, 0], skew[..., 2, 1] = A[..., 2], -A[..., 1], A[..., 0]
+    eye = np.broadcast_to(np.eye(3), skew.shape)
+    dQ = np.einsum("ij,hnjk->hnik", rect.R1, np.concatenate([-skew, eye], axis=-1))
+    f, z = rect.P1[0, 0], Q[..., 2, None]
+    du = f / z * (dQ[..., 0, :] - Q[..., 0, None] / z * dQ[..., 2, :])
+    dv = f / z * (dQ[..., 1, :] - Q[..., 1, None] / z * dQ[..., 2, :])
+    return du, dv, du + f * rect.baseline_m / z**2 * dQ[..., 2, :]
 
 
-def _fit_cost(R, c, template_body, rect, obs, sigma2, cap, prior_w, iterations) -> float:
-    """The capped cost of one turn hypothesis, its pose fitted to the frame first.
+def _fit_costs(R, c, template_body, rect, obs, sigma2, cap, prior_w, iterations):
+    """The capped cost of each turn hypothesis (R (H, 3, 3), c (H, 3)), its pose fitted to the
+    frame first; all hypotheses in one batch.
 
     ``iterations`` Gauss-Newton steps on a rotation about the centroid and a translation, held to
-    the start by a Gaussian prior of weights ``prior_w`` (6,), 1/sigma: the hypothesis is fitted
+    the start by a Gaussian prior of weights ``prior_w`` (6,), 1/sigma: each hypothesis is fitted
     within its own turn, not into the other. A keypoint and view whose error is at the cap does
-    not pull (outliers, swaps). Returns ``sum over keypoints and views of min(e, cap) / (2
-    sigma^2)`` plus the prior's cost; inf where a keypoint is at or behind the camera."""
+    not pull (outliers, swaps). Returns (H,) ``sum over keypoints and views of min(e, cap) / (2
+    sigma^2)`` plus the prior's cost; None where a keypoint of any hypothesis is at or behind the
+    camera."""
     have = [np.isfinite(o[:, 0]) for o in obs]
     w = 1.0 / np.sqrt(sigma2)
-    x = np.zeros(6)
+    x = np.zeros((R.shape[0], 6))
+    prior_info = np.diag(prior_w**2)
     for step in range(iterations + 1):
         errors = _errors(R, c, template_body, rect, obs)
         if errors is None:
-            return math.inf
+            return None
         (du_l, dv_l), (du_r, dv_r), A, Q = errors
         e = [np.where(h, du**2 + dv**2, 0.0) for h, (du, dv) in zip(have, ((du_l, dv_l), (du_r, dv_r)), strict=True)]
         if step == iterations:
-            data = ((np.minimum(e[0], cap) + np.minimum(e[1], cap)) / (2.0 * sigma2)).sum()
-            return float(data + 0.5 * ((prior_w * x) ** 2).sum())
+            data = ((np.minimum(e[0], cap) + np.minimum(e[1], cap)) / (2.0 * sigma2)).sum(axis=1)
+            return data + 0.5 * ((prior_w * x) ** 2).sum(axis=1)
         use_l, use_r = ((h & (ek < cap)) * w for h, ek in zip(have, e, strict=True))
         Ju, Jv, Jur = _pinhole_jacobians(A, Q, rect)
-        J = np.concatenate([Ju * use_l[:, None], Jv * use_l[:, None], Jur * use_r[:, None], Jv * use_r[:, None]])
-        r = np.nan_to_num(np.concatenate([du_l * use_l, dv_l * use_l, du_r * use_r, dv_r * use_r]))
-        dx = -np.linalg.solve(J.T @ J + np.diag(prior_w**2), J.T @ r + prior_w**2 * x)
+        ul, ur = use_l[..., None], use_r[..., None]
+        J = np.concatenate([Ju * ul, Jv * ul, Jur * ur, Jv * ur], axis=1)
+        r = np.nan_to_num(np.concatenate([du_l * use_l, dv_l * use_l, du_r * use_r, dv_r * use_r], axis=1))
+        Jt = J.transpose(0, 2, 1)
+        dx = -np.linalg.solve(Jt @ J + prior_info, Jt @ r[..., None] + (prior_w**2 * x)[..., None])[..., 0]
         x = x + dx
-        R, c = so3_exp(dx[:3]) @ R, c + dx[3:]
+        R, c = np.stack([so3_exp(w) for w in dx[:, :3]]) @ R, c + dx[:, 3:]
     raise AssertionError("unreachable: the last step returns")
 
 
@@ -195,11 +202,11 @@ def mirror_evidence(
     sigma2 = sigma_px**2 + (model_sigma_m * rect.P1[0, 0] / z) ** 2
     cap = _CAP_SIGMAS**2 * sigma2
     prior_w = np.r_[np.full(3, 1.0 / refit_sigma_rad), np.full(3, 1.0 / refit_sigma_m)]
-    e_est = _fit_cost(R, c, template_body, rect, obs, sigma2, cap, prior_w, refit_iterations)
-    e_mir = _fit_cost(mirror_rotation(R, c), c, template_body, rect, obs, sigma2, cap, prior_w, refit_iterations)
-    if not (math.isfinite(e_est) and math.isfinite(e_mir)):
+    costs = _fit_costs(np.stack([R, mirror_rotation(R, c)]), np.stack([c, c]), template_body, rect, obs, sigma2, cap,
+                       prior_w, refit_iterations)  # fmt: skip
+    if costs is None:
         return 0.0
-    return e_mir - e_est
+    return float(costs[1] - costs[0])
 
 
 def facing_deviation_rad(body2cam: np.ndarray) -> float:
