@@ -147,7 +147,7 @@ def _fit_costs(R, c, template_body, rect, obs, sigma2, cap, prior_w, iterations)
         Jt = J.transpose(0, 2, 1)
         dx = -np.linalg.solve(Jt @ J + prior_info, Jt @ r[..., None] + (prior_w**2 * x)[..., None])[..., 0]
         x = x + dx
-        R, c = np.stack([so3_exp(w) for w in dx[:, :3]]) @ R, c + dx[:, 3:]
+        R, c = np.stack([so3_exp(dw) for dw in dx[:, :3]]) @ R, c + dx[:, 3:]
     raise AssertionError("unreachable: the last step returns")
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from f2f_track.io import load_rig
 from f2f_track.io.bvh import read_bvh
-from f2f_track.keypoints import NECK, NOSE_BRIDGE
+from f2f_track.keypoints import N_KEYPOINTS, NECK, NOSE_BRIDGE
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
@@ -54,7 +54,7 @@ def stats(scenario) -> dict[str, float]:
     return {
         "q_rot": rot_accel_density(scenario.body2cam, t),
         "nose_1s": drift(S[:, NOSE_BRIDGE] - S[:, NECK], t, 1.0),
-        "torso_2s": float(np.mean([drift(S[:, k], t, 2.0) for k in range(1, 6)])),
+        "torso_2s": float(np.mean([drift(S[:, k], t, 2.0) for k in range(1, N_KEYPOINTS)])),
         "torso_std": float(S[:, 1:].std(axis=0).mean()),
     }
 
