@@ -108,3 +108,11 @@ def test_the_settling_time_counts_from_the_first_frame_whatever_the_clock(log, p
     a, b = summarize(m), summarize(late)
     assert a.frames == b.frames < len(log.t_s) and a.availability == b.availability
     assert a.err_median_px == b.err_median_px
+
+
+def test_the_tracker_s_event_counts_come_with_its_metrics(log, paper_rig):
+    """Availability is traceable: the tracker's own counters (initialisations, losses, flips)
+    travel with its metrics; a method without counters gives none."""
+    m = evaluate("tracker", paper_rig, log.t_s, log.left, log.right)
+    assert m.counters["initializations"] >= 1 and m.counters["stereo_factors"] > 0
+    assert evaluate("per-frame", paper_rig, log.t_s, log.left, log.right).counters == {}

@@ -11,7 +11,7 @@ import dataclasses
 import gc
 import resource
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import gtsam
@@ -372,6 +372,9 @@ def servo_verdicts(rows: list[ServoRow], methods) -> list[dict]:
     return out
 
 
+TRACK_EVENTS = ("initializations", "lost", "mirror_flips", "mirror_flips_refused")
+
+
 @dataclass(frozen=True)
 class MocapRow:
     """One motion-capture take in one pose at one noise level: every method's summary (against
@@ -382,7 +385,12 @@ class MocapRow:
     ``data_bound_median_px``: what the data alone allow, the setpoint error of a prior-free shape
     estimated with the true body frame known in every frame (:func:`data_only_shape`), median
     after the first second; where it is far above the floor, no estimator reaches the floor
-    without a prior deciding what the data do not show (a hidden side, a depth)."""
+    without a prior deciding what the data do not show (a hidden side, a depth).
+
+    ``unavailable_s`` and ``events``: why the tracker's availability is what it is, the seconds
+    after the first in each unavailable status and its counts of :data:`TRACK_EVENTS` (every
+    initialisation, the first included; a flip re-initialises, so its frames are
+    ``initializing``)."""
 
     take: str
     pose: str
@@ -391,6 +399,8 @@ class MocapRow:
     floor_median_px: float
     shape_rel_err: dict
     data_bound_median_px: float = float("nan")
+    unavailable_s: dict = field(default_factory=dict)  # the tracker's, :func:`f2f_track.app.evaluation.unavailable_s`
+    events: dict = field(default_factory=dict)  # the tracker's initialisations, losses and mirror flips (TRACK_EVENTS)
 
 
 def data_only_shape(rig: StereoRig, left, right, body2cam) -> np.ndarray:
@@ -419,7 +429,7 @@ def _widths(S: np.ndarray) -> np.ndarray:
 def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, standoff_m: float = 2.0,
               duration_s: float = 30.0) -> MocapRow:  # fmt: skip
     """One cell of :func:`bench_mocap`: take ``path`` in ``pose`` at noise ``sigma``."""
-    from f2f_track.app.evaluation import METHODS, rigid_floor_errors, run_method, summarize
+    from f2f_track.app.evaluation import METHODS, rigid_floor_errors, run_method, summarize, unavailable_s
     from f2f_track.io.bvh import read_bvh
     from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 
@@ -441,7 +451,8 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     return MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
                     float(np.median(floor[after])),
                     dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)),
-                    bound)  # fmt: skip
+                    bound, unavailable_s(runs["tracker"]),
+                    {k: int(runs["tracker"].counters.get(k, 0)) for k in TRACK_EVENTS})  # fmt: skip
 
 
 def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",

@@ -420,7 +420,21 @@ def _bench_mocap(args, rig) -> None:
         on_bound = sum(t <= limit * b for t, b in zip(trk, bound, strict=True))
         print(f"{sigma:g} px: tracker within {limit}x of the floor in {on_floor} of {len(mine)}; the data alone in "
               f"{data_ok}; the tracker within {limit}x of max(floor, data) in {on_bound}")  # fmt: skip
+    _print_unavailable(rows)
     _write_rows_json(args.json, rows)
+
+
+def _print_unavailable(rows, below: float = 0.99) -> None:
+    """The rows whose tracker is available less than ``below`` of the time, and why."""
+    low = [r for r in rows if not r.summaries[0].availability >= below]
+    print(f"tracker available >= {below:.0%} in {len(rows) - len(low)} of {len(rows)} runs" + ("" if not low else
+          "; the others (seconds after the first per status; initialisations, losses, mirror flips done/refused):"))
+    for r in low:
+        where = ", ".join(f"{k} {v:.1f} s" for k, v in r.unavailable_s.items()) or "-"
+        e = r.events
+        print(f"  {r.take:34} {r.pose:16} {r.sigma_px:3.0f} px {r.summaries[0].availability:6.1%}: {where}; "
+              f"{e.get('initializations', 0)} init, {e.get('lost', 0)} lost, "
+              f"{e.get('mirror_flips', 0)}/{e.get('mirror_flips_refused', 0)} flips")  # fmt: skip
 
 
 def _write_rows_json(path, rows) -> None:

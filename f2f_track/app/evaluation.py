@@ -8,7 +8,7 @@ frames after ``settle_s`` (the first second by default).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,7 +18,9 @@ from f2f_track.rig import StereoRig
 from f2f_track.sim.scenarios import Scenario
 
 __all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize",
-           "rigid_floor_errors"]
+           "rigid_floor_errors", "unavailable_s", "AVAILABLE_STATUSES"]
+
+AVAILABLE_STATUSES = ("tracking", "coasting")
 
 
 
@@ -36,6 +38,7 @@ class FrameMetrics:
     rejected: int = 0  # frames the method refused (bad input), each logged with its reason
     estimates: tuple | None = None  # the Estimate (or None) of every frame, when asked for
     batch: FrameMetrics | None = None  # the tracker's offline (batch) solution of the same frames
+    counters: dict = field(default_factory=dict)  # the method's own event counts (the tracker's ``stats``)
 
 
 @dataclass(frozen=True)
@@ -106,7 +109,8 @@ def evaluate(method: str, rig: StereoRig, t_s, left, right, truth_px=None, truth
     t_s = np.asarray(t_s, dtype=np.float64)
     offline = _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) if batch else None
     return FrameMetrics(method, t_s, err, rot, pos, status, lat, rejected,
-                        None if estimates is None else tuple(estimates), offline)  # fmt: skip
+                        None if estimates is None else tuple(estimates), offline,
+                        dict(getattr(model, "stats", {})))  # fmt: skip
 
 
 def _score(est, j: int, truth, truth_body2cam, err, rot, pos) -> None:
@@ -139,7 +143,7 @@ def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
     """Statistics over frames ``settle_s`` after the first (a log's clock may start anywhere: a
     bag's is seconds since 1970); availability = tracking or coasting."""
     after = (m.t_s - m.t_s[0]) >= settle_s if m.t_s.size else np.zeros(0, bool)
-    avail = np.isin(m.status[after], ("tracking", "coasting"))
+    avail = np.isin(m.status[after], AVAILABLE_STATUSES)
     e = m.setpoint_err_px[after]
     e = e[np.isfinite(e)]
     stat = lambda f, a: float(f(a)) if a.size else float("nan")  # noqa: E731
@@ -151,6 +155,19 @@ def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
         stat(np.median, m.latency_s) * 1e3, stat(lambda a: np.percentile(a, 99), m.latency_s) * 1e3,
         m.rejected, float(m.latency_s.size / m.latency_s.sum()) if m.latency_s.size else float("nan"),
     )  # fmt: skip
+
+
+def unavailable_s(m: FrameMetrics, settle_s: float = 1.0) -> dict[str, float]:
+    """Where the frames that :func:`summarize` counts as unavailable went: seconds (frames times
+    the median frame interval) in each other status (``"initializing"``, ``"lost"``; ``"none"``:
+    no estimate at all), over the same frames, the statuses that occur only."""
+    if m.t_s.size < 2:
+        return {}
+    after = (m.t_s - m.t_s[0]) >= settle_s
+    dt = float(np.median(np.diff(m.t_s)))
+    names, counts = np.unique(m.status[after][~np.isin(m.status[after], AVAILABLE_STATUSES)].astype(str),
+                              return_counts=True)  # fmt: skip
+    return {str(n): float(c) * dt for n, c in zip(names, counts, strict=True)}
 
 
 def rigid_floor_errors(shape_body, truth_px, camera, standoff_m: float = 2.0, anchor: str = "centroid") -> np.ndarray:
