@@ -244,7 +244,7 @@ class MirrorConfig(MirrorThresholds):
         if not self.flip_below < self.ambiguous_below <= self.bound:
             raise ValueError(f"need flip_below < ambiguous_below <= bound, got {self.flip_below}, "
                              f"{self.ambiguous_below}, {self.bound}")  # fmt: skip
-        if not isinstance(self.every, int) or self.every < 1:
+        if isinstance(self.every, bool) or not isinstance(self.every, int) or self.every < 1:
             raise ValueError(f"every must be a positive integer, got {self.every!r}")
         n = self.refit_iterations
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:

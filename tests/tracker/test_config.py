@@ -23,6 +23,7 @@ from f2f_track.tracker import IBVSConfig, NoiseConfig
         ({"swap_ratio": 2.0}, "swap_ratio"),
         ({"mirror_flip_below": 5.0}, "flip_below"),
         ({"mirror_every": 0}, "every"),
+        ({"mirror_every": True}, "every"),
         ({"mirror_refit_iterations": -1}, "refit_iterations"),
         ({"mirror_refit_iterations": True}, "refit_iterations"),
         ({"mirror_refit_iterations": 2.5}, "refit_iterations"),
