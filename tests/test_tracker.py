@@ -295,6 +295,30 @@ def test_a_mirror_flip_the_frames_do_not_back_is_refused(paper_rig, monkeypatch)
     assert rot.max() < 30.0 and np.median(rot) < 10.0  # never turned into the mirror (68 degrees off)
 
 
+def test_a_mirror_flip_waits_for_a_frame_it_can_compare_on(paper_rig, monkeypatch):
+    """From 3 s on, every other frame triangulates too few keypoints to be kept (three hidden in
+    the right view) and the template backs the mirror: a flip called on such a frame waits for
+    the next kept one and is compared there (and refused, as above), instead of restarting the
+    track blind (before: blind restarts, each re-initialised from nothing, 'lost' while its
+    frames gathered)."""
+    import itertools
+
+    import f2f_track.tracker.core as core
+
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0, yaw=lambda t: 0.6 + 0.0 * t)
+    sc = make_scenario(spec, paper_rig, DetectorModel(sigma_px=2.0), seed=1)
+    right = sc.right.copy()
+    late = np.flatnonzero(sc.t_s >= 3.0)
+    right[late[1::2], 3:] = np.nan  # the right shoulder and both hips on every other frame
+    scored = itertools.count()  # the evidence is scored every third frame: the first 10 after ~2 s
+    monkeypatch.setattr(core, "mirror_evidence", lambda *args: -10.0 if next(scored) >= 10 else 0.0)
+    tracker = Tracker(paper_rig, sigma_px=2.0)
+    est = [tracker.update(t, sc.left[j], right[j]) for j, t in enumerate(sc.t_s)]
+    assert tracker.stats["mirror_flips"] == 0 and tracker.stats["initializations"] == 1  # no blind restart
+    assert tracker.stats["mirror_flips_refused"] >= 5
+    assert all(e is not None and e.status != "lost" for j, e in enumerate(est) if sc.t_s[j] > 1.0)
+
+
 def test_odd_clocks_never_drop_or_block_the_track(paper_rig, clean_scenario):
     """A frame repeated 0.5 ms later, one timestamp a million seconds ahead, numbers too large for
     a float: each is skipped and counted; the track goes on (before: 11 frames without an

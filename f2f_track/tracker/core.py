@@ -213,9 +213,16 @@ class Tracker:
             tr.last_measured_t = frame.t_s
         estimate = self._finish(frame.t_s, self._status(frame.t_s, n_meas), i, tuple(flags), (left, right, pts))
         self._remember(frame, pts, D)
-        if tr.mirror.mirrored:
+        if tr.mirror.mirrored and self._can_flip(frame):
             return self._flip(frame, estimate)
         return estimate
+
+    def _can_flip(self, frame: Frame) -> bool:
+        """A flip is solved on the kept frames ending with this one (:meth:`_flip`); where this
+        frame is not kept (too few keypoints) but others are, it waits for the next that is, so
+        that the mirrored turn is compared with the estimated one rather than taken blind."""
+        recent = self.track.recent
+        return len(recent) < 2 or recent[-1][0] is frame
 
     def _remember(self, frame: Frame, pts, D) -> None:
         """Keep the last ``init_window_s`` of frames, for a re-initialisation at once."""
@@ -373,8 +380,9 @@ class Tracker:
         turn), taking a solution that is not the rejected turn. Unless those frames, solved afresh
         in the whole model, have no such solution or fit the rejected turn better: the template's
         evidence was then the body's own proportions or articulation, not the turn, and the track
-        goes on with its evidence cleared (``stats["mirror_flips_refused"]``). Without the frames
-        to solve (fewer than two kept, or not the current one), the next frames re-initialise."""
+        goes on with its evidence cleared (``stats["mirror_flips_refused"]``). With fewer than
+        two frames kept since the track began, the next frames re-initialise (:meth:`_can_flip`
+        waits for a kept frame otherwise)."""
         log_ratio = self.track.mirror.log_ratio
         recent = self.track.recent
         kept, learned = self.track, self.memory.learned
