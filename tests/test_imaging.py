@@ -22,6 +22,22 @@ def test_water_has_a_cast_and_gray_world_removes_it(rng):
     assert cast(gray_world(wet)) < 1.05
 
 
+def test_gray_world_is_the_whole_image_scaled_in_float(rng):
+    """The lookup table gives the very pixels of scaling every pixel in float32 and rounding
+    (saturated at 255: a dark channel's gain is above 1)."""
+    import cv2
+
+    from f2f_track.imaging import _means
+
+    for shape in ((480, 640, 3), (37, 19, 3)):
+        image = rng.integers(0, 256, shape, dtype=np.uint8)
+        image[..., 2] //= 3  # a weak red channel: its gain about 2
+        image[0, :, 2] = 250  # and a few bright red pixels that saturate
+        m = _means(image)
+        scaled = cv2.convertScaleAbs(image.astype(np.float32) * (m.mean() / m).astype(np.float32))
+        assert np.array_equal(gray_world(image), scaled) and (scaled[..., 2] == 255).any()
+
+
 def test_auto_white_balance_leaves_a_photo_without_a_cast_alone(rng):
     photo = _scene(rng)
     assert auto_white_balance(photo, 1.4) is photo
