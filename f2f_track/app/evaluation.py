@@ -23,7 +23,6 @@ __all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run
 AVAILABLE_STATUSES = ("tracking", "coasting")
 
 
-
 @dataclass(frozen=True)
 class FrameMetrics:
     """Per-frame arrays (N,); NaN where the method gave no estimate."""

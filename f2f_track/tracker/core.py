@@ -381,8 +381,8 @@ class Tracker:
         in the whole model, have no such solution or fit the rejected turn better: the template's
         evidence was then the body's own proportions or articulation, not the turn, and the track
         goes on with its evidence cleared (``stats["mirror_flips_refused"]``). With fewer than
-        two frames kept since the track began, the next frames re-initialise (:meth:`_can_flip`
-        waits for a kept frame otherwise)."""
+        two frames kept in the last ``init_window_s``, the next frames re-initialise
+        (:meth:`_can_flip` waits for a kept frame otherwise)."""
         log_ratio = self.track.mirror.log_ratio
         recent = self.track.recent
         kept, learned = self.track, self.memory.learned
