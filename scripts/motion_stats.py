@@ -20,12 +20,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import gtsam
 import numpy as np
 
+from f2f_track.body import invert_transform
 from f2f_track.io import load_rig
 from f2f_track.io.bvh import read_bvh
 from f2f_track.keypoints import N_KEYPOINTS, NECK, NOSE_BRIDGE
+from f2f_track.se3 import log_twist
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
@@ -33,9 +34,8 @@ from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
 def rot_accel_density(body2cam: np.ndarray, t_s: np.ndarray) -> float:
     """``q_rot`` (see the module) of a body-frame trajectory (N, 4, 4), mean over the axes."""
-    poses = [gtsam.Pose3(T) for T in body2cam]
-    twists = np.array([gtsam.Pose3.Logmap(a.between(b))[:3] / (tb - ta)
-                       for a, b, ta, tb in zip(poses[:-1], poses[1:], t_s[:-1], t_s[1:], strict=True)])  # fmt: skip
+    pairs = zip(body2cam[:-1], body2cam[1:], t_s[:-1], t_s[1:], strict=True)
+    twists = np.array([log_twist(invert_transform(a) @ b)[3:] / (tb - ta) for a, b, ta, tb in pairs])
     change = np.diff(twists, axis=0)
     dt = float(np.median(np.diff(t_s)))
     return float(np.sqrt(np.mean(change**2) * 3.0 / (2.0 * dt)))

@@ -138,10 +138,15 @@ def _batch(model, method, t_s, status, truth, truth_body2cam, keep_estimates) ->
                         estimates=tuple(estimates) if keep_estimates else None)  # fmt: skip
 
 
+def _settled(m: FrameMetrics, settle_s: float) -> np.ndarray:
+    """The frames ``settle_s`` or more after the first (N,) bool."""
+    return (m.t_s - m.t_s[0]) >= settle_s if m.t_s.size else np.zeros(0, bool)
+
+
 def summarize(m: FrameMetrics, settle_s: float = 1.0) -> Summary:
     """Statistics over frames ``settle_s`` after the first (a log's clock may start anywhere: a
     bag's is seconds since 1970); availability = tracking or coasting."""
-    after = (m.t_s - m.t_s[0]) >= settle_s if m.t_s.size else np.zeros(0, bool)
+    after = _settled(m, settle_s)
     avail = np.isin(m.status[after], AVAILABLE_STATUSES)
     e = m.setpoint_err_px[after]
     e = e[np.isfinite(e)]
@@ -162,7 +167,7 @@ def unavailable_s(m: FrameMetrics, settle_s: float = 1.0) -> dict[str, float]:
     no estimate at all), over the same frames, the statuses that occur only."""
     if m.t_s.size < 2:
         return {}
-    after = (m.t_s - m.t_s[0]) >= settle_s
+    after = _settled(m, settle_s)
     dt = float(np.median(np.diff(m.t_s)))
     names, counts = np.unique(m.status[after][~np.isin(m.status[after], AVAILABLE_STATUSES)].astype(str),
                               return_counts=True)  # fmt: skip
