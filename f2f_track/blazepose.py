@@ -28,7 +28,6 @@ onnxruntime is imported when the model is loaded, not with the package.
 
 from __future__ import annotations
 
-import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
@@ -40,6 +39,7 @@ import numpy as np
 from f2f_track.errors import DetectorError
 from f2f_track.imaging import auto_white_balance
 from f2f_track.keypoints import N_KEYPOINTS
+from f2f_track.regions import Roi, checked_session, is_sha256, roi_from_points, warp_crop
 
 __all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
            "LANDMARKS"]  # fmt: skip
@@ -123,33 +123,6 @@ def decode_detections(raw_boxes: np.ndarray, raw_scores: np.ndarray, min_score: 
 
 
 @dataclass(frozen=True)
-class Roi:
-    """A square region of interest in image pixels: centre, side, and the turn (radians, in the
-    image: positive turns the crop's up clockwise) that brings the body's axis upright."""
-
-    cx: float
-    cy: float
-    side: float
-    rotation: float
-
-    def crop_to_image(self, size: int) -> np.ndarray:
-        """Affine (2, 3): crop pixel (a, b) of a ``size`` crop -> image pixel."""
-        c, s = math.cos(self.rotation), math.sin(self.rotation)
-        A = np.array([[c, -s], [s, c]]) * (self.side / size)
-        t = np.array([self.cx, self.cy]) - A @ np.full(2, (size - 1) / 2.0)
-        return np.hstack([A, t[:, None]])
-
-
-def roi_from_points(center, scale_point, enlarge: float = 1.25) -> Roi:
-    """MediaPipe's alignment: centred on ``center``, side ``2 |scale_point - center| * enlarge``,
-    turned so that ``scale_point`` lies straight above ``center``."""
-    (x0, y0), (x1, y1) = center, scale_point
-    rotation = math.pi / 2 - math.atan2(-(y1 - y0), x1 - x0)
-    rotation = (rotation + math.pi) % (2 * math.pi) - math.pi
-    return Roi(float(x0), float(y0), float(2.0 * math.hypot(x1 - x0, y1 - y0) * enlarge), rotation)
-
-
-@dataclass(frozen=True)
 class BlazePoseCard:
     """The card of the two-stage model (``kind: blazepose`` in its YAML, models/README.md):
     the two ONNX files (beside the card) and their sha256; ``pcutoff`` (the likelihood below
@@ -188,7 +161,7 @@ class BlazePoseCard:
                 raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected an .onnx file name beside "
                                     "the card")  # fmt: skip
             digest = d[f"{name}_sha256"]
-            if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+            if not is_sha256(digest):
                 raise DetectorError(f"{source}: card field '{name}_sha256' = {digest!r}, expected 64 hex digits")
         for name in ("pcutoff", "min_detection_score", "min_presence"):
             v = d.get(name, getattr(cls, name))
@@ -199,14 +172,6 @@ class BlazePoseCard:
             raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {v!r}, expected 0 or a ratio "
                                 "above 1")  # fmt: skip
         return cls(**d)
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 class BlazePoseDetector:
@@ -243,23 +208,9 @@ class BlazePoseDetector:
     @classmethod
     def from_card(cls, card: BlazePoseCard, folder: Path, source: str,
                   providers: Sequence[str] = ("CPUExecutionProvider",)) -> BlazePoseDetector:  # fmt: skip
-        import onnxruntime as ort
-
-        sessions = []
-        for name, digest in ((card.detector, card.detector_sha256), (card.landmarks, card.landmarks_sha256)):
-            path = folder / name
-            if not path.is_file():
-                raise DetectorError(f"{source}: the model file {path} is missing")
-            got = _sha256(path)
-            if got != digest:
-                raise DetectorError(f"{path}: sha256 {got} is not the card's {digest}: not the model the card "
-                                    "describes")  # fmt: skip
-            opts = ort.SessionOptions()
-            opts.intra_op_num_threads = 2
-            try:
-                sessions.append(ort.InferenceSession(str(path), opts, providers=list(providers)))
-            except Exception as exc:  # onnxruntime's own exception types
-                raise DetectorError(f"{path}: onnxruntime cannot load it ({exc})") from None
+        sessions = [checked_session(folder / name, digest, source, providers)
+                    for name, digest in ((card.detector, card.detector_sha256),
+                                         (card.landmarks, card.landmarks_sha256))]  # fmt: skip
         return cls(sessions[0], sessions[1], card, source)
 
     # ---- the two stages --------------------------------------------------------------------
@@ -285,9 +236,7 @@ class BlazePoseDetector:
     def landmarks(self, image: np.ndarray, roi: Roi) -> tuple[np.ndarray, float, Roi]:
         """The 39 landmarks (39, 5) ``(u_px, v_px, z, visibility, presence)`` in image pixels,
         the presence score, and the region of interest for the next frame."""
-        M = roi.crop_to_image(LANDMARK_SIZE)
-        crop = cv2.warpAffine(image, M, (LANDMARK_SIZE, LANDMARK_SIZE), flags=cv2.WARP_INVERSE_MAP | cv2.INTER_LINEAR,
-                              borderMode=cv2.BORDER_CONSTANT)  # fmt: skip
+        crop, M = warp_crop(image, roi, LANDMARK_SIZE)
         x = crop[None, :, :, ::-1].astype(np.float32) / 255.0
         raw, presence = self._lmk.run(self._lmk_out, {self._lmk_in: x})
         lm = np.asarray(raw, dtype=np.float64).reshape(39, 5).copy()

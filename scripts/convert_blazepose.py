@@ -15,7 +15,8 @@ output is computed once by the tflite interpreter (the reference kernels: the XN
 does not keep intermediate tensors) and written back as a constant, the op removed. Both models
 are then converted with tf2onnx (opset 17) and each ONNX model is checked against the tflite
 interpreter on random inputs; the script prints the largest difference and the sha256 to put in
-the card (models/blazepose_full.card.yaml).
+the card (models/blazepose_full.card.yaml). The tflite weights are float16; the ONNX files
+store them so (``onnx_half_storage.py``: outputs bit-identical, half the bytes).
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ import sys
 import tempfile
 import zipfile
 from pathlib import Path
+
+from onnx_half_storage import half_storage, same_outputs
 
 SOURCES = {  # name in the wheel -> (ONNX file, sha256 of the tflite file, lowest input value)
     "mediapipe/modules/pose_detection/pose_detection.tflite": (
@@ -103,6 +106,7 @@ def main(argv=None) -> int:
     ap.add_argument("wheel", type=Path, help="the mediapipe-0.10.21 wheel")
     ap.add_argument("out", type=Path, help="folder for the ONNX files (models/)")
     args = ap.parse_args(argv)
+    import onnx
     from tf2onnx import convert
 
     args.out.mkdir(parents=True, exist_ok=True)
@@ -117,10 +121,17 @@ def main(argv=None) -> int:
                 return 1
             dense = tmp / f"dense_{src.name}"
             n = densify(src, dense)
-            dst = args.out / name
-            convert.from_tflite(str(dense), opset=17, output_path=str(dst))
+            dst, full = args.out / name, tmp / f"full_{name}"
+            convert.from_tflite(str(dense), opset=17, output_path=str(full))
+            model = onnx.load(str(full))
+            half, kept = half_storage(model)
+            onnx.save(model, str(dst))
+            if not same_outputs(full, dst):
+                print(f"{name}: the float16-stored model's outputs differ from the converted one's", file=sys.stderr)
+                return 1
             diff = ", ".join(f"{k}: {v:.1e}" for k, v in check(src, dst, low).items())
-            print(f"{name}: {n} DENSIFY ops made constant; max |tflite - onnx| per output {diff}; "
+            print(f"{name}: {n} DENSIFY ops made constant; {half} initializers float16, {kept} float32; "
+                  f"max |tflite - onnx| per output {diff}; "
                   f"sha256 {sha256(dst)}; {dst.stat().st_size / 1e6:.1f} MB")  # fmt: skip
     return 0
 
