@@ -35,8 +35,8 @@ __all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path", "D
 
 LAYOUTS = ("tensorflow", "pytorch")
 MODELS_DIR = shipped("models")
-#: The default model for real images: BlazePose's detector and "full" landmarks (models/README.md).
-DEFAULT_MODEL = MODELS_DIR / "blazepose_full.card.yaml"
+#: The default model for real images: MoveNet SinglePose Thunder (models/README.md).
+DEFAULT_MODEL = MODELS_DIR / "movenet_thunder.card.yaml"
 #: The render-trained model of the synthetic demo (fails on real photos: models/README.md).
 RENDER_MODEL = MODELS_DIR / "f2f_diver_small.onnx"
 #: A network input larger than this a side is not a keypoint model's (and would allocate gigabytes).
@@ -238,7 +238,8 @@ class KeypointDetector:
     def load(cls, model_path=None, providers: Sequence[str] = ("CPUExecutionProvider",)):
         """Read a model and its card: ``x.onnx`` with ``x.card.yaml`` beside it, or a card
         (``.card.yaml``) naming its model files. Without ``model_path``, the default model for
-        real images (:data:`DEFAULT_MODEL`, BlazePose). A card of ``kind: blazepose`` gives a
+        real images (:data:`DEFAULT_MODEL`, MoveNet Thunder). A card of ``kind: movenet`` gives a
+        :class:`~f2f_track.movenet.MoveNetDetector`, one of ``kind: blazepose`` a
         :class:`~f2f_track.blazepose.BlazePoseDetector` (same calls: ``detect``, ``stereo``,
         ``__call__``)."""
         import yaml
@@ -253,6 +254,11 @@ class KeypointDetector:
             raise DetectorError(f"{cpath}: cannot read the model card ({exc})") from None
         except yaml.YAMLError as exc:
             raise DetectorError(f"{cpath}: invalid YAML ({exc})") from None
+        if isinstance(doc, dict) and doc.get("kind") == "movenet":
+            from f2f_track.movenet import MoveNetCard, MoveNetDetector
+
+            return MoveNetDetector.from_card(MoveNetCard.from_dict(doc, str(cpath)), cpath.parent, str(cpath),
+                                             providers)  # fmt: skip
         if isinstance(doc, dict) and doc.get("kind") == "blazepose":
             from f2f_track.blazepose import BlazePoseCard, BlazePoseDetector
 

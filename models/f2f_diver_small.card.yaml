@@ -29,4 +29,4 @@ description: 'A small heatmap network (428414 parameters) trained by scripts/tra
   On held-out renders (seed 1000, 640x480): mean error 6.2 px on visible keypoints, PCK@10px 0.87, 16
   ms per stereo pair on this CPU. It FAILS ON REAL PHOTOS: PCK@0.2 torso 0.01 on 28 real labelled
   people (f2f-track bench detector --labels; BlazePose 0.70), left/right swapped in 59 % of pairs.
-  For the synthetic demo only; the default for real images is blazepose_full (models/README.md).'
+  For the synthetic demo only; the default for real images is movenet_thunder (models/README.md).'

@@ -17,6 +17,13 @@ from f2f_track.io import load_rig
 REPO = Path(__file__).resolve().parent.parent
 CALIB = REPO / "calib"
 SHARED_CALIB = REPO.parent / "shared" / "data" / "calib-real"
+PEOPLE = REPO.parent / "shared" / "data" / "people-dev"
+PEOPLE_LABELS = {
+    "ochuman": "ochuman/test_ochuman.json",
+    "crowdpose": "crowdpose/test_crowdpose.json",
+    "aic": "aic/test_aic.json",
+    "posetrack18": "posetrack18/annotations/test_posetrack18_val.json",
+}
 
 
 @pytest.fixture(scope="session")
@@ -45,3 +52,13 @@ def shared_calib() -> Path:
 @pytest.fixture()
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
+
+
+@pytest.fixture(scope="session")
+def people_dev() -> list:
+    """The 28 real labelled people of ../shared/data/people-dev (skips where it is absent)."""
+    from f2f_track.io.labels import read_coco_keypoints
+
+    if not PEOPLE.is_dir():
+        pytest.skip("../shared/data/people-dev is not present")
+    return [p for name, f in PEOPLE_LABELS.items() for p in read_coco_keypoints(PEOPLE / f, PEOPLE / name)]

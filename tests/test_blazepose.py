@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import shutil
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -20,22 +19,15 @@ from f2f_track.blazepose import (
     roi_from_points,
     ssd_anchors,
 )
-from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL, KeypointDetector
+from f2f_track.detect import MODELS_DIR, RENDER_MODEL, KeypointDetector
 from f2f_track.errors import DetectorError
 
-REPO = Path(__file__).resolve().parent.parent
-PEOPLE = REPO.parent / "shared" / "data" / "people-dev"
-LABELS = {
-    "ochuman": "ochuman/test_ochuman.json",
-    "crowdpose": "crowdpose/test_crowdpose.json",
-    "aic": "aic/test_aic.json",
-    "posetrack18": "posetrack18/annotations/test_posetrack18_val.json",
-}
+BLAZEPOSE = MODELS_DIR / "blazepose_full.card.yaml"
 
 
 @pytest.fixture(scope="module")
 def blazepose() -> BlazePoseDetector:
-    return KeypointDetector.load()
+    return KeypointDetector.load(BLAZEPOSE)
 
 
 def test_the_anchors_are_mediapipes_layout():
@@ -76,26 +68,23 @@ def test_an_upright_body_gives_an_unturned_roi_and_a_crop_maps_back():
     assert top[0] > 300 + 0.4 * lying.side and top[1] == pytest.approx(400)  # the crop's up is the head's way
 
 
-def test_the_default_model_is_blazepose_and_the_render_model_is_not(blazepose):
-    assert isinstance(blazepose, BlazePoseDetector)
-    assert DEFAULT_MODEL.is_file() and RENDER_MODEL.is_file()
-    total = sum(p.stat().st_size for p in DEFAULT_MODEL.parent.glob("*.onnx"))
-    assert total <= 30e6
+def test_blazepose_is_shipped_beside_the_default(blazepose):
+    assert isinstance(blazepose, BlazePoseDetector) and blazepose.card.name == "blazepose_full"
 
 
 def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
-    for f in DEFAULT_MODEL.parent.glob("blazepose*"):
+    for f in MODELS_DIR.glob("blazepose*"):
         shutil.copy(f, tmp_path / f.name)
     shutil.copy(tmp_path / "blazepose_detector.onnx", tmp_path / "blazepose_landmarks_full.onnx")
     with pytest.raises(DetectorError, match="sha256 .* not the card's"):
-        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+        KeypointDetector.load(tmp_path / BLAZEPOSE.name)
     (tmp_path / "blazepose_landmarks_full.onnx").unlink()
     with pytest.raises(DetectorError, match="blazepose_landmarks_full.onnx is missing"):
-        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+        KeypointDetector.load(tmp_path / BLAZEPOSE.name)
 
 
 def test_a_malformed_card_names_its_field(tmp_path):
-    text = DEFAULT_MODEL.read_text()
+    text = BLAZEPOSE.read_text()
     for old, new, field in (("pcutoff: 0.5", "pcutoff: 7", "pcutoff"),
                             ("detector: blazepose_detector.onnx", "detector: ../x.onnx", "detector"),
                             ("kind: blazepose", "kind: blazepose\nlayers: 3", "unknown card fields")):  # fmt: skip
@@ -117,18 +106,10 @@ def test_no_person_in_a_blank_image_is_nan_not_a_guess(blazepose):
     assert kp.shape == (6, 3) and np.isnan(kp).all()
 
 
-def _people():
-    from f2f_track.io.labels import read_coco_keypoints
-
-    if not PEOPLE.is_dir():
-        pytest.skip("../shared/data/people-dev is not present")
-    return [p for name, f in LABELS.items() for p in read_coco_keypoints(PEOPLE / f, PEOPLE / name)]
-
-
-def test_blazepose_beats_the_render_model_on_real_photos(blazepose):
+def test_blazepose_beats_the_render_model_on_real_photos(blazepose, people_dev):
     from f2f_track.app.detector_eval import detect_people, score
 
-    people = _people()
+    people = people_dev
     mine = score(detect_people(blazepose, people), blazepose.card.pcutoff)
     render = KeypointDetector.load(RENDER_MODEL)
     theirs = score(detect_people(render, people), render.card.pcutoff)
@@ -139,8 +120,8 @@ def test_blazepose_beats_the_render_model_on_real_photos(blazepose):
     assert table[-1][3] > table[0][3]
 
 
-def test_stereo_tracks_each_views_roi(blazepose):
-    people = _people()
+def test_stereo_tracks_each_views_roi(blazepose, people_dev):
+    people = people_dev
     p = next(q for q in people if "ochuman" in str(q.image))
     im = cv2.imread(str(p.image))
     blazepose.reset()
@@ -153,43 +134,6 @@ def test_stereo_tracks_each_views_roi(blazepose):
     assert isinstance(blazepose._rois[0], Roi)
     torso = p.torso_px
     assert np.nanmax(np.linalg.norm(left[2:, :2] - p.truth_px[2:], axis=1)) < 0.3 * torso
-
-
-def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys):
-    import json
-
-    from f2f_track.app.cli import main
-
-    people = [p for p in _people() if "ochuman" in str(p.image)]
-    img = max(sorted({p.image for p in people}), key=lambda im: sum(p.image == im for p in people))
-    proj = tmp_path / "proj" / "labeled-data" / "dive"
-    proj.mkdir(parents=True)
-    shutil.copy(img, proj / img.name)
-    parts = ["nose_bridge", "neck", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
-    same = [p for p in people if p.image == img]
-    who = [f"diver{n}" for n in range(len(same))]
-    rows = [["scorer", "", "", *["me"] * (12 * len(same))],
-            ["individuals", "", "", *[w for w in who for _ in range(12)]],
-            ["bodyparts", "", "", *[b for _ in who for b in parts for _ in range(2)]],
-            ["coords", "", "", *["x", "y"] * (6 * len(same))],
-            ["labeled-data", "dive", img.name, *["" if np.isnan(v) else f"{v:.2f}" for p in same
-                                                 for v in p.truth_px.ravel()]]]  # fmt: skip
-    csv = proj / "CollectedData_me.csv"
-    csv.write_text("\n".join(",".join(r) for r in rows) + "\n")
-    out = tmp_path / "score.json"
-    identity = ",".join(f"{b}={b}" for b in parts)
-    assert main(["bench", "detector", "--labels", str(csv), "--bodyparts", identity, "--json", str(out)]) in (0, None)
-    (row,) = json.loads(out.read_text())
-    assert "blazepose_full" in capsys.readouterr().out
-    from f2f_track.app.detector_eval import detect_people, score
-    from f2f_track.io.labels import read_labels
-
-    mine = read_labels(csv, mapping={b: (b,) for b in parts})
-    assert len(mine) == len(same) >= 2
-    for a, b in zip(mine, same, strict=True):  # the same people as the COCO file says
-        assert np.allclose(a.truth_px, b.truth_px, equal_nan=True, atol=0.01)
-    direct = score(detect_people(KeypointDetector.load(), mine), 0.5)
-    assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0
 
 
 class _FakeSession:

@@ -59,4 +59,4 @@ def test_the_demo_and_the_default_model_run_from_the_wheel(installed):
     table = _run(tmp, env, "-m", "f2f_track.app.cli", "table1")
     assert table.returncode == 0 and "per-frame" in table.stdout, table.stderr[-2000:]
     load = _run(tmp, env, "-c", "from f2f_track.detect import KeypointDetector; print(KeypointDetector.load().source)")
-    assert load.returncode == 0 and "blazepose_full.card.yaml" in load.stdout, load.stderr[-2000:]
+    assert load.returncode == 0 and "movenet_thunder.card.yaml" in load.stdout, load.stderr[-2000:]

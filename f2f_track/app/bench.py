@@ -235,23 +235,27 @@ class DetectorBench:
 
 
 def bench_detector(rig: StereoRig, model_path=None, frames: int = 90, seed: int = 0) -> DetectorBench:
-    """Images per second of the model alone (a one-network model at its input size, batches of
-    two as a stereo frame goes; a two-stage model's landmark network on one crop), and the
+    """Images per second of the model alone (a heatmap model at its input size, batches of two
+    as a stereo frame goes; MoveNet, or a two-stage model's landmark network, on one crop), and the
     end-to-end latency per stereo frame (preprocess, detect both views, decode, track) on a
     rendered dive; rendering is not timed. ``model_path`` None: the default model."""
     from f2f_track.blazepose import LANDMARK_SIZE, BlazePoseDetector
     from f2f_track.detect import KeypointDetector
+    from f2f_track.movenet import INPUT_SIZE, MoveNetDetector
     from f2f_track.sim.scenes import scenario_frames
 
     det = KeypointDetector.load(model_path)
     if isinstance(det, BlazePoseDetector):
         size = (LANDMARK_SIZE, LANDMARK_SIZE)
-        session, shape, per_run = det._lmk, (1, LANDMARK_SIZE, LANDMARK_SIZE, 3), 1
+        session, shape, per_run, dtype = det._lmk, (1, LANDMARK_SIZE, LANDMARK_SIZE, 3), 1, np.float32
+    elif isinstance(det, MoveNetDetector):
+        size = (INPUT_SIZE, INPUT_SIZE)
+        session, shape, per_run, dtype = det.session, (1, INPUT_SIZE, INPUT_SIZE, 3), 1, np.int32
     else:
         W, H = size = det.card.input_size
-        session, per_run = det.session, 2
+        session, per_run, dtype = det.session, 2, np.float32
         shape = (2, 3, H, W) if det.card.input_layout == "NCHW" else (2, H, W, 3)
-    feed = {session.get_inputs()[0].name: np.zeros(shape, np.float32)}
+    feed = {session.get_inputs()[0].name: np.zeros(shape, dtype)}
     session.run(None, feed)
     reps = 20
     t0 = time.perf_counter()

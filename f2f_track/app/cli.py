@@ -947,8 +947,8 @@ def _parser_track(sub) -> None:
                          "(default: identity)")  # fmt: skip
     _add_rig(tr, default="calib/paper_640x480.yaml; with --bag, the bag's camera_info")
     tr.add_argument("--model", type=Path, default=DEFAULT_MODEL,
-                    help="keypoint model: an .onnx with its card beside it, or a .card.yaml (default: BlazePose, "
-                         "for real images)")  # fmt: skip
+                    help="keypoint model: an .onnx with its card beside it, or a .card.yaml (default: MoveNet "
+                         "Thunder, for real images)")  # fmt: skip
     tr.add_argument("--out", type=Path, default=Path("track_out"), help="folder for log.jsonl and overlays")
     _add_force(tr)
     tr.add_argument("--overlays", action="store_true", help="write overlay PNGs of keypoints, setpoint, status")

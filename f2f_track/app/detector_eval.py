@@ -4,7 +4,8 @@ Each labelled person is cropped from its image (its box, ``margin`` times larger
 centre, inside the image) and given to the detector, as a tracker's region of interest would be.
 A two-stage model (:class:`~f2f_track.blazepose.BlazePoseDetector`) tries, of the people its
 person detector finds in the crop, the nearest the crop's centre first, then the next, then
-the crop itself as its region of interest, until the landmark model finds a person.
+the crop itself as its region of interest, until the landmark model finds a person. MoveNet
+(:class:`~f2f_track.movenet.MoveNetDetector`) and one-network models look at the whole crop.
 
 A keypoint is correct when it is reported (likelihood at or above ``pcutoff``) within ``0.2``
 torso lengths (shoulder midpoint to hip midpoint, of the labels) of its label (PCK@0.2). A

@@ -280,7 +280,7 @@ class NodeCore:
     Parameters
     ----------
     detector : object with ``stereo(left, right)``
-        A :class:`~f2f_track.detect.KeypointDetector` (or BlazePose).
+        A :class:`~f2f_track.detect.KeypointDetector` (or MoveNet, BlazePose).
     types : object with ``types``
         Message classes: rosbags' typestore, or :class:`RclpyTypes` in the node.
     tracker_config : dict

@@ -1,0 +1,168 @@
+"""MoveNet, the default model for real images: the card's checks, regions of interest, the
+search of a whole image, streams, and real photos."""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+
+from f2f_track.detect import DEFAULT_MODEL, MODELS_DIR, RENDER_MODEL, KeypointDetector
+from f2f_track.errors import DetectorError
+from f2f_track.movenet import MoveNetDetector, region_of
+from f2f_track.regions import Roi
+
+
+@pytest.fixture(scope="module")
+def movenet() -> MoveNetDetector:
+    return KeypointDetector.load()
+
+
+def _k17(points: dict, score: float = 0.9) -> np.ndarray:
+    k = np.zeros((17, 3))
+    for index, uv in points.items():
+        k[index] = (*uv, score)
+    return k
+
+
+def test_the_default_model_is_movenet_and_every_shipped_model_fits_30_mb(movenet):
+    assert isinstance(movenet, MoveNetDetector) and DEFAULT_MODEL.name == "movenet_thunder.card.yaml"
+    assert RENDER_MODEL.is_file()
+    assert sum(p.stat().st_size for p in MODELS_DIR.glob("*.onnx")) <= 30e6
+
+
+def test_an_upright_torso_gives_an_unturned_region_about_the_hips():
+    # shoulders at v = 100, hips at v = 200, 40 px apart; MoveNet's rule: half side = 1.9 x torso reach
+    k = _k17({5: (280, 100), 6: (320, 100), 11: (285, 200), 12: (315, 200)})
+    roi = region_of(k, 0.2)
+    assert roi.rotation == pytest.approx(0.0) and (roi.cx, roi.cy) == pytest.approx((300, 200))
+    assert roi.side == pytest.approx(2 * 1.9 * 100)
+    lying = region_of(_k17({5: (400, 190), 6: (400, 210), 11: (300, 190), 12: (300, 210)}), 0.2)
+    assert lying.rotation == pytest.approx(math.pi / 2)  # head to the image's right: the crop turned with it
+    assert region_of(_k17({5: (280, 100), 6: (320, 100)}), 0.2) is None  # no hip: no torso
+
+
+def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
+    shutil.copy(DEFAULT_MODEL, tmp_path / DEFAULT_MODEL.name)
+    shutil.copy(RENDER_MODEL, tmp_path / "movenet_thunder.onnx")
+    with pytest.raises(DetectorError, match="sha256 .* not the card's"):
+        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+    (tmp_path / "movenet_thunder.onnx").unlink()
+    with pytest.raises(DetectorError, match="movenet_thunder.onnx is missing"):
+        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+
+
+def test_a_malformed_card_names_its_field(tmp_path):
+    text = DEFAULT_MODEL.read_text()
+    for old, new, field in (("pcutoff: 0.2", "pcutoff: 7", "pcutoff"),
+                            ("model: movenet_thunder.onnx", "model: ../x.onnx", "'model'"),
+                            ("model_sha256: 3a", "model_sha256: zz", "model_sha256"),
+                            ("kind: movenet", "kind: movenet\nlayers: 3", "unknown card fields")):  # fmt: skip
+        assert old in text
+        card = tmp_path / "m.card.yaml"
+        card.write_text(text.replace(old, new))
+        with pytest.raises(DetectorError, match=field):
+            KeypointDetector.load(card)
+
+
+def test_images_too_small_or_not_bgr_bytes_are_refused(movenet):
+    with pytest.raises(DetectorError, match="too small"):
+        movenet(np.zeros((8, 200, 3), np.uint8))
+    with pytest.raises(DetectorError, match="uint8"):
+        movenet(np.zeros((200, 200, 3), np.float32))
+    with pytest.raises(DetectorError, match="differ in size"):
+        movenet.stereo(np.zeros((200, 200, 3), np.uint8), np.zeros((100, 200, 3), np.uint8))
+
+
+def test_no_person_in_a_blank_image_is_nan_not_a_guess(movenet):
+    kp = movenet(np.full((240, 320, 3), 90, np.uint8))
+    assert kp.shape == (6, 3) and np.isnan(kp).all()
+
+
+def _one_person(people_dev):
+    p = next(q for q in people_dev if "ochuman" in str(q.image) and np.isfinite(q.truth_px[2:]).all())
+    im = cv2.imread(str(p.image))
+    x0, y0 = np.floor(np.nanmin(p.truth_px, axis=0) - p.torso_px).astype(int).clip(0)
+    x1, y1 = np.ceil(np.nanmax(p.truth_px, axis=0) + p.torso_px).astype(int)
+    return np.ascontiguousarray(im[y0:y1, x0:x1]), p.truth_px - (x0, y0), p.torso_px
+
+
+def test_a_person_upside_down_is_found_and_mapped_back(movenet, people_dev):
+    crop, truth, torso = _one_person(people_dev)
+    upright = movenet(crop)
+    assert np.nanmax(np.linalg.norm(upright[2:, :2] - truth[2:], axis=1)) < 0.3 * torso
+    h, w = crop.shape[:2]
+    turned = np.ascontiguousarray(crop[::-1, ::-1])  # a half turn: (u, v) -> (w - 1 - u, h - 1 - v)
+    before = movenet.stats["searches"]
+    kp = movenet(turned)
+    assert movenet.stats["searches"] == before + 1
+    back = np.column_stack([w - 1 - kp[:, 0], h - 1 - kp[:, 1]])
+    assert np.nanmax(np.linalg.norm(back[2:] - truth[2:], axis=1)) < 0.3 * torso
+
+
+def test_stereo_follows_each_views_region(movenet, people_dev):
+    crop, truth, torso = _one_person(people_dev)
+    movenet.reset()
+    before = dict(movenet.stats)
+    for _ in range(3):
+        left, right = movenet.stereo(crop, crop)
+    assert np.allclose(left, right)
+    assert movenet.stats["searches"] - before["searches"] == 2  # once per view, then the region is followed
+    assert movenet.stats["tracked"] - before["tracked"] == 4
+    assert isinstance(movenet._rois[0], Roi)
+    assert np.nanmax(np.linalg.norm(left[2:, :2] - truth[2:], axis=1)) < 0.3 * torso
+
+
+def test_movenet_beats_blazepose_and_the_render_model_on_real_photos(movenet, people_dev):
+    from f2f_track.app.detector_eval import detect_people, score
+
+    mine = score(detect_people(movenet, people_dev), movenet.card.pcutoff)
+    blaze = KeypointDetector.load(MODELS_DIR / "blazepose_full.card.yaml")
+    theirs = score(detect_people(blaze, people_dev), blaze.card.pcutoff)
+    assert mine.people == theirs.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
+    assert mine.pck > theirs.pck > 0.41  # 0.41: BlazePose on plain box crops, as the issue measured it
+    assert mine.swap_rate < theirs.swap_rate  # MoveNet was trained on people seen from behind too
+    # likelihood means something: the confident keypoints are the right ones more often
+    table = [row for row in mine.likelihood_table if row[2] >= 3]
+    assert table[-1][3] > table[0][3]
+def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys, people_dev):
+    import json
+
+    from f2f_track.app.cli import main
+
+    people = [p for p in people_dev if "ochuman" in str(p.image)]
+    img = max(sorted({p.image for p in people}), key=lambda im: sum(p.image == im for p in people))
+    proj = tmp_path / "proj" / "labeled-data" / "dive"
+    proj.mkdir(parents=True)
+    shutil.copy(img, proj / img.name)
+    parts = ["nose_bridge", "neck", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
+    same = [p for p in people if p.image == img]
+    who = [f"diver{n}" for n in range(len(same))]
+    rows = [["scorer", "", "", *["me"] * (12 * len(same))],
+            ["individuals", "", "", *[w for w in who for _ in range(12)]],
+            ["bodyparts", "", "", *[b for _ in who for b in parts for _ in range(2)]],
+            ["coords", "", "", *["x", "y"] * (6 * len(same))],
+            ["labeled-data", "dive", img.name, *["" if np.isnan(v) else f"{v:.2f}" for p in same
+                                                 for v in p.truth_px.ravel()]]]  # fmt: skip
+    csv = proj / "CollectedData_me.csv"
+    csv.write_text("\n".join(",".join(r) for r in rows) + "\n")
+    out = tmp_path / "score.json"
+    identity = ",".join(f"{b}={b}" for b in parts)
+    assert main(["bench", "detector", "--labels", str(csv), "--bodyparts", identity, "--json", str(out)]) in (0, None)
+    (row,) = json.loads(out.read_text())
+    assert "movenet_thunder" in capsys.readouterr().out
+    from f2f_track.app.detector_eval import detect_people, score
+    from f2f_track.io.labels import read_labels
+
+    mine = read_labels(csv, mapping={b: (b,) for b in parts})
+    assert len(mine) == len(same) >= 2
+    for a, b in zip(mine, same, strict=True):  # the same people as the COCO file says
+        assert np.allclose(a.truth_px, b.truth_px, equal_nan=True, atol=0.01)
+    default = KeypointDetector.load()
+    direct = score(detect_people(default, mine), default.card.pcutoff)
+    assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0
+
+
