@@ -5,6 +5,9 @@ bright square in an otherwise dark image is where every keypoint is detected; 64
 through the example rig; bags hold sensor_msgs/Image bgr8 with header stamps.
 """
 
+import shutil
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -291,3 +294,29 @@ def test_track_logs_each_estimate_with_its_ibvs_step_and_a_tum_file(paper_rig, t
     back = read_log(tmp_path / "again.jsonl")
     np.testing.assert_allclose(back.estimates[-1].depth_m, log.estimates[-1].depth_m)
     np.testing.assert_allclose(back.commands[-1].error, log.commands[-1].error)
+
+
+def test_track_gives_the_tracker_the_models_own_cutoff(folders, bright_spot_detector, tmp_path, monkeypatch):
+    """The card's pcutoff (chosen from its likelihood-versus-error table) is the tracker's, not
+    the tracker's default."""
+    import f2f_track.tracker as tracker_module
+    from f2f_track.app.cli import main
+
+    made = []
+
+    class Spy(tracker_module.Tracker):
+        def __init__(self, *a, **kw):
+            super().__init__(*a, **kw)
+            made.append(self)
+
+    monkeypatch.setattr(tracker_module, "Tracker", Spy)
+    model = tmp_path / "model" / "spot.onnx"
+    model.parent.mkdir()
+    shutil.copy(bright_spot_detector.source, model)
+    card = yaml.safe_load(card_path(Path(bright_spot_detector.source)).read_text())
+    card_path(model).write_text(yaml.safe_dump({**card, "pcutoff": 0.3}))
+    argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model", str(model),
+            "--out", str(tmp_path / "out"), "--rate-hz", "10"]  # fmt: skip
+    assert main(argv) == 0
+    (tracker,) = made
+    assert tracker.config.noise.pcutoff == 0.3

@@ -160,3 +160,14 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
     for (_, a), (_, b) in zip(poses, want, strict=True):
         assert (a.x, a.y, a.z) == pytest.approx((b.x, b.y, b.z), abs=1e-9)
     assert core.stats["frames"] == N_FRAMES and core.rig is not None
+
+
+def test_the_node_core_takes_the_detectors_cutoff_unless_told():
+    from types import SimpleNamespace
+
+    from f2f_track.ros import NodeCore
+
+    det = SimpleNamespace(card=SimpleNamespace(pcutoff=0.2), stereo=lambda left, right: None)
+    assert NodeCore(det, typestore()).tracker_config["pcutoff"] == 0.2
+    assert NodeCore(det, typestore(), pcutoff=0.4, sigma_px=3.0).tracker_config == {"pcutoff": 0.4, "sigma_px": 3.0}
+    assert "pcutoff" not in NodeCore(SimpleNamespace(stereo=None), typestore()).tracker_config  # keypoints from elsewhere

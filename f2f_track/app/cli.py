@@ -285,7 +285,7 @@ def _track(args) -> None:
         cam2vehicle = np.eye(4) if args.cam2vehicle is None else np.reshape(args.cam2vehicle, (4, 4))
         result_bag = ResultBag(args.out_bag, RosFrames(cam2vehicle=cam2vehicle))
     bar = _Progress()
-    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
+    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px, pcutoff=detector.card.pcutoff)
     overlays = args.out / "overlays" if args.overlays else None
     with result_bag as bag:  # written whole, or dropped if tracking fails
         counts = track_images(frames, rig, detector, log_path, tracker, overlays, lambda done: bar("tracked", done),
@@ -320,7 +320,7 @@ def _demo_images(args) -> None:
     scenario = make_scenario(spec, rig, DetectorModel(), seed=args.seed)
     out = args.out / f"images_{args.scenario}"
     (out / "overlays").mkdir(parents=True, exist_ok=True)
-    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px)
+    tracker = Tracker(rig, standoff_m=args.standoff_m, sigma_px=args.sigma_px, pcutoff=detector.card.pcutoff)
     bar = _Progress()
 
     def overlay(j, frame, left, right):

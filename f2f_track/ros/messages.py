@@ -284,14 +284,16 @@ class NodeCore:
     types : object with ``types``
         Message classes: rosbags' typestore, or :class:`RclpyTypes` in the node.
     tracker_config : dict
-        Keyword overrides of :class:`~f2f_track.TrackerConfig` (``standoff_m``, ``sigma_px``, ...).
+        Keyword overrides of :class:`~f2f_track.TrackerConfig` (``standoff_m``, ``sigma_px``, ...);
+        ``pcutoff`` defaults to the detector card's.
     """
 
     def __init__(self, detector, types, frames: RosFrames = RosFrames(), command_as_motion: bool = False,
                  **tracker_config):  # fmt: skip
         self.detector, self.types, self.frames = detector, types, frames
         self.command_as_motion = command_as_motion
-        self.tracker_config = tracker_config
+        card = getattr(detector, "card", None)  # the cut-off its card chose from real photos, unless told
+        self.tracker_config = {"pcutoff": card.pcutoff, **tracker_config} if card is not None else tracker_config
         self.tracker = None
         self.rig = None
         self._info_key = None

@@ -264,7 +264,7 @@ def _safe_twist(est: Estimate | None, rig: StereoRig, spec: ServoSpec, ibvs) -> 
     return twist if np.isfinite(twist).all() else np.zeros(6)
 
 
-def _make(method: str, rig: StereoRig, spec: ServoSpec, **config):
+def _make(method: str, rig: StereoRig, spec: ServoSpec, keypoint_model=None, **config):
     from f2f_track.methods import make_method
 
     if method == "perfect":
@@ -274,6 +274,8 @@ def _make(method: str, rig: StereoRig, spec: ServoSpec, **config):
     sigma = spec.detector.sigma_at(rig.size[0])
     if method == "tracker":
         config.setdefault("ibvs_gain", spec.ibvs_gain)
+        if keypoint_model is not None:  # the cut-off its card chose from real photos
+            config.setdefault("pcutoff", keypoint_model.card.pcutoff)
     return make_method(method, rig, spec.standoff_m, sigma, **config)
 
 
@@ -306,7 +308,7 @@ def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: 
     phase = rng.uniform(0, 2 * np.pi, 8)
     det_rng, odo_rng = np.random.default_rng([seed, 1]), np.random.default_rng([seed, 2])
     motion = DIVER_MOTIONS[spec.motion]
-    model = _make(method, rig, spec, **config)
+    model = _make(method, rig, spec, keypoint_model, **config)
     ibvs = getattr(model, "ibvs", None)
     veh = spec.vehicle
     cam2veh = np.asarray(veh.cam2vehicle, dtype=np.float64)
