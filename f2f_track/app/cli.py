@@ -545,11 +545,12 @@ def _bench_detector_labels(args) -> None:
     rows = bench_detector_labels(args.model or [None], args.labels, args.images or None, mapping, args.water,
                                  args.preprocess)  # fmt: skip
     print(f"{'model':34} {'look':10} {'people':>6} {'PCK@0.2':>7} {'clear':>11} {'detected':>8} {'swaps':>9} "
-          f"{'med err':>7} {'ms/crop':>7}")  # fmt: skip
+          f"{'apart':>9} {'med err':>7} {'ms/crop':>7}")  # fmt: skip
     for r in rows:
         print(f"{Path(r['model']).name:34} {r['look']:10} {r['people']:6d} {r['pck']:7.3f} "
               f"{r['clear_pck']:6.3f} n={r['clear_people']:<2d} {r['detected_rate']:8.3f} "
-              f"{r['swap_rate']:5.3f} /{r['swap_pairs']:<2d} {r['median_error_torso']:7.3f} {r['ms_per_crop']:7.1f}")
+              f"{r['swap_rate']:5.3f} /{r['swap_pairs']:<2d} {r['swap_rate_apart']:5.3f} /{r['swap_pairs_apart']:<2d} "
+              f"{r['median_error_torso']:7.3f} {r['ms_per_crop']:7.1f}")
     for r in rows:
         print(f"\n{Path(r['model']).name}, {r['look']}: PCK@0.2 per keypoint "
               + ", ".join(f"{k} {v:.2f}" for k, v in r["pck_per_keypoint"].items()))

@@ -10,7 +10,10 @@ the crop itself as its region of interest, until the landmark model finds a pers
 A keypoint is correct when it is reported (likelihood at or above ``pcutoff``) within ``0.2``
 torso lengths (shoulder midpoint to hip midpoint, of the labels) of its label (PCK@0.2). A
 pair (shoulders, hips) is swapped when both are reported and the crossed assignment lies closer
-to the labels than the given one.
+to the labels than the given one. A pair whose labels lie within two PCK radii of each other (a
+person side-on: the two hips nearly one point) is swapped or not by a few pixels either way, and
+both of its assignments can be correct; ``swap_rate_apart`` counts only the pairs whose labels
+are further apart (:data:`APART_TORSO`), where a swap puts each point on the other side.
 
 ``clear`` people: their torso keypoints all labelled visible, and no other labelled person's box
 covering more than 10 % of theirs.
@@ -27,10 +30,14 @@ import numpy as np
 from f2f_track.errors import ImageError
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
 
-__all__ = ["PersonResult", "DetectorScore", "detect_people", "score", "LIKELIHOOD_BINS", "clear_people"]
+__all__ = ["PersonResult", "DetectorScore", "detect_people", "score", "LIKELIHOOD_BINS", "clear_people",
+           "APART_TORSO"]  # fmt: skip
 
 LIKELIHOOD_BINS = (0.0, 0.05, 0.2, 0.5, 0.7, 0.9, 1.0001)
 PCK_FRACTION = 0.2
+#: A left/right pair whose labels lie further apart than this (torso lengths; two PCK radii) can be
+#: told apart at PCK's resolution.
+APART_TORSO = 2 * PCK_FRACTION
 OVERLAP_CROWDED = 0.1
 
 
@@ -127,6 +134,8 @@ class DetectorScore:
     likelihood_table: list = field(default_factory=list)  # [lo, hi, n, pck, median error / torso]
     clear_people: int = 0
     clear_pck: float = float("nan")
+    swap_rate_apart: float = float("nan")  # of the pairs whose labels are more than APART_TORSO apart
+    swap_pairs_apart: int = 0
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -140,7 +149,7 @@ def score(results: list[PersonResult], pcutoff: float) -> DetectorScore:
     """PCK@0.2 torso, swaps, detected rate and the likelihood table of ``results``; people
     without both shoulders and both hips labelled (no torso length) are not scored."""
     errs, oks, liks, kidx, clear_flags = [], [], [], [], []
-    swaps = pairs = 0
+    swaps = pairs = swaps_apart = pairs_apart = 0
     results = [r for r in results if np.isfinite(r.person.torso_px) and r.person.torso_px > 0]
     for r in results:
         t, d = r.person.truth_px, r.detected
@@ -161,6 +170,9 @@ def score(results: list[PersonResult], pcutoff: float) -> DetectorScore:
                 given = np.linalg.norm(d[a, :2] - t[a]) + np.linalg.norm(d[b, :2] - t[b])
                 crossed = np.linalg.norm(d[a, :2] - t[b]) + np.linalg.norm(d[b, :2] - t[a])
                 swaps += crossed < given
+                if np.linalg.norm(t[a] - t[b]) > APART_TORSO * torso:
+                    pairs_apart += 1
+                    swaps_apart += crossed < given
     err, ok, lik, kidx, cl = (np.array(v) for v in (errs, oks, liks, kidx, clear_flags))
     table = []
     for lo, hi in zip(LIKELIHOOD_BINS[:-1], LIKELIHOOD_BINS[1:], strict=True):
@@ -173,6 +185,7 @@ def score(results: list[PersonResult], pcutoff: float) -> DetectorScore:
         pck_per_keypoint={KEYPOINTS[k]: _pck(err[kidx == k], ok[kidx == k]) for k in range(N_KEYPOINTS)},
         detected_rate=float(ok.mean()) if ok.size else float("nan"),
         swap_rate=swaps / pairs if pairs else float("nan"), swap_pairs=pairs,
+        swap_rate_apart=swaps_apart / pairs_apart if pairs_apart else float("nan"), swap_pairs_apart=pairs_apart,
         median_error_torso=float(np.median(err[finite])) if finite.any() else float("nan"),
         median_error_per_keypoint={KEYPOINTS[k]: float(np.median(err[finite & (kidx == k)]))
                                    if (finite & (kidx == k)).any() else float("nan") for k in range(N_KEYPOINTS)},

@@ -85,6 +85,20 @@ def test_scores_count_correct_keypoints_swaps_and_the_likelihood_table(tmp_path)
     assert rows[0.9][2] == 6 and rows[0.9][3] == 1.0
 
 
+def test_swaps_of_pairs_too_close_to_tell_apart_are_counted_on_their_own(tmp_path):
+    wide, side_on = _person(lsx=130.0, rsx=70.0), _person(lsx=104.0, rsx=96.0, box=(400, 50, 100, 200))
+    people = read_coco_keypoints(_coco(tmp_path, [wide, side_on]))  # shoulders 0.6 and 0.08 torso apart
+    results = []
+    for p in people:
+        d = np.column_stack([p.truth_px, np.full(6, 0.9)])
+        d[[2, 3]] = d[[3, 2]]  # both persons' shoulders swapped, hips right
+        results.append(PersonResult(p, d, 0.01, True))
+    s = score(results, pcutoff=0.5)
+    assert s.swap_pairs == 4 and s.swap_rate == pytest.approx(2 / 4)
+    # apart (> 0.4 torso): the wide shoulders only (hips are 0.3 torso apart, side-on shoulders 0.08)
+    assert s.swap_pairs_apart == 1 and s.swap_rate_apart == 1.0
+
+
 def test_a_person_covered_by_another_is_not_clear(tmp_path):
     people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(60, 50, 100, 200)),
                                                   _person(box=(400, 50, 100, 200))]))  # fmt: skip
