@@ -37,9 +37,8 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import DetectorError
-from f2f_track.imaging import auto_white_balance
 from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.regions import Roi, checked_session, is_sha256, roi_from_points, warp_crop
+from f2f_track.regions import RegionDetector, Roi, checked_session, is_sha256, roi_from_points, warp_crop
 
 __all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
            "LANDMARKS"]  # fmt: skip
@@ -174,14 +173,10 @@ class BlazePoseCard:
         return cls(**d)
 
 
-class BlazePoseDetector:
-    """The two BlazePose networks and, per view of a stream, the region of interest to use next.
-
-    ``detect(images)`` treats each image on its own (the person detector, then the landmarks);
-    ``stereo(left, right)`` keeps each view's region of interest from frame to frame.
-    ``detect(images, rois=...)`` takes the regions of interest from the caller (a person's box,
-    a tracker's prediction: :meth:`roi_from_box`).
-    """
+class BlazePoseDetector(RegionDetector):
+    """The two BlazePose networks and, per view of a stream, the region of interest to use next
+    (the calls of :class:`~f2f_track.regions.RegionDetector`; a whole image goes through the
+    person detector, then the landmarks)."""
 
     def __init__(self, detector_session, landmark_session, card: BlazePoseCard, source: str = "model"):
         self.card, self.source = card, source
@@ -247,11 +242,6 @@ class BlazePoseDetector:
         p = p if 0.0 <= p <= 1.0 else float(_sigmoid(p))
         return lm, p, roi_from_points(lm[_ROI_CENTER, :2], lm[_ROI_SCALE, :2])
 
-    @staticmethod
-    def roi_from_box(x0: float, y0: float, x1: float, y1: float, enlarge: float = 1.0) -> Roi:
-        """An upright square region of interest around a person's box (pixels)."""
-        return Roi((x0 + x1) / 2, (y0 + y1) / 2, max(x1 - x0, y1 - y0) * enlarge, 0.0)
-
     def keypoints(self, landmarks: np.ndarray, presence: float) -> np.ndarray:
         """Our six keypoints (6, 3) ``(u_px, v_px, likelihood)`` from the 39 landmarks."""
         out = np.empty((N_KEYPOINTS, 3))
@@ -261,20 +251,6 @@ class BlazePoseDetector:
         return out
 
     # ---- the detector's interface ----------------------------------------------------------
-
-    @staticmethod
-    def _check_image(image, index: int) -> np.ndarray:
-        a = np.asarray(image)
-        if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8 or min(a.shape[:2]) < 1:
-            raise DetectorError(f"image {index}: expected an (H, W, 3) uint8 BGR array, got {a.dtype} {a.shape}")
-        if min(a.shape[:2]) < 16:
-            raise DetectorError(f"image {index}: {a.shape[1]}x{a.shape[0]} px is too small for the region of "
-                                "interest (at least 16 px a side)")  # fmt: skip
-        return a
-
-    def prepare(self, image: np.ndarray, index: int = 0) -> np.ndarray:
-        """The image checked, white-balanced where the card says (its colour cast)."""
-        return auto_white_balance(self._check_image(image, index), self.card.white_balance_above_cast)
 
     def first_present(self, image: np.ndarray, rois) -> tuple[np.ndarray, Roi | None]:
         """Landmarks on each region of interest in turn (at most :data:`MAX_CANDIDATES`) until
@@ -294,27 +270,3 @@ class BlazePoseDetector:
                 return kp, nxt
             self.stats["lost"] += 1
         return self.first_present(image, [r for _, r in self.find_people(image)])
-
-    def detect(self, images: Sequence[np.ndarray], rois: Sequence[Roi | None] | None = None) -> list[np.ndarray]:
-        """Keypoints (6, 3) of each image on its own (or in ``rois``); NaN rows where no person
-        is found."""
-        images = [self.prepare(im, n) for n, im in enumerate(images)]
-        rois = [None] * len(images) if rois is None else list(rois)
-        return [self._one(im, r)[0] for im, r in zip(images, rois, strict=True)]
-
-    def __call__(self, image: np.ndarray) -> np.ndarray:
-        return self.detect([image])[0]
-
-    def reset(self) -> None:
-        """Forget the regions of interest of the stream (the next frame detects afresh)."""
-        self._rois.clear()
-
-    def stereo(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Both views of a frame of a stream, each from its previous frame's region of interest."""
-        if np.shape(left)[:2] != np.shape(right)[:2]:
-            raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
-        out = []
-        for view, im in enumerate((left, right)):
-            kp, self._rois[view] = self._one(self.prepare(im, view), self._rois.get(view))
-            out.append(kp)
-        return out[0], out[1]

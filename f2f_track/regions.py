@@ -1,6 +1,7 @@
-"""What the two-stage real-image detectors share: square regions of interest turned upright,
-the crop they cut, and model files checked against their card's sha256 before onnxruntime
-opens them.
+"""What the real-image detectors share: square regions of interest turned upright, the crop
+they cut, model files checked against their card's sha256 before onnxruntime opens them, and
+the interface of a detector that follows each view's region from frame to frame
+(:class:`RegionDetector`).
 
 onnxruntime is imported when a session is opened, not with the package.
 """
@@ -17,8 +18,9 @@ import cv2
 import numpy as np
 
 from f2f_track.errors import DetectorError
+from f2f_track.imaging import auto_white_balance
 
-__all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256"]
+__all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256", "RegionDetector"]
 
 
 @dataclass(frozen=True)
@@ -85,3 +87,65 @@ def checked_session(path: Path, digest: str, source: str, providers: Sequence[st
         return ort.InferenceSession(str(path), opts, providers=list(providers))
     except Exception as exc:  # onnxruntime's own exception types
         raise DetectorError(f"{path}: onnxruntime cannot load it ({exc})") from None
+
+
+class RegionDetector:
+    """A detector that looks at one region of interest of an image at a time.
+
+    A subclass sets ``card`` (with ``white_balance_above_cast``), ``stats`` and ``_rois`` (a
+    dict) and gives ``_one(image, roi) -> (keypoints (6, 3), next region or None)``: ``roi``
+    None means the whole image is searched. ``detect(images)`` treats each image on its own;
+    ``stereo(left, right)`` keeps each view's region from frame to frame; ``detect(images,
+    rois=...)`` takes the regions from the caller (a person's box, a tracker's prediction:
+    :meth:`roi_from_box`).
+    """
+
+    card = None
+    stats: dict
+    _rois: dict
+
+    def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
+        raise NotImplementedError
+
+    @staticmethod
+    def roi_from_box(x0: float, y0: float, x1: float, y1: float, enlarge: float = 1.0) -> Roi:
+        """An upright square region of interest around a person's box (pixels)."""
+        return Roi((x0 + x1) / 2, (y0 + y1) / 2, max(x1 - x0, y1 - y0) * enlarge, 0.0)
+
+    @staticmethod
+    def _check_image(image, index: int) -> np.ndarray:
+        a = np.asarray(image)
+        if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8 or min(a.shape[:2]) < 1:
+            raise DetectorError(f"image {index}: expected an (H, W, 3) uint8 BGR array, got {a.dtype} {a.shape}")
+        if min(a.shape[:2]) < 16:
+            raise DetectorError(f"image {index}: {a.shape[1]}x{a.shape[0]} px is too small for the region of "
+                                "interest (at least 16 px a side)")  # fmt: skip
+        return a
+
+    def prepare(self, image: np.ndarray, index: int = 0) -> np.ndarray:
+        """The image checked, white-balanced where the card says (its colour cast)."""
+        return auto_white_balance(self._check_image(image, index), self.card.white_balance_above_cast)
+
+    def detect(self, images: Sequence[np.ndarray], rois: Sequence[Roi | None] | None = None) -> list[np.ndarray]:
+        """Keypoints (6, 3) of each image on its own (or in ``rois``); NaN rows where no person
+        is found."""
+        images = [self.prepare(im, n) for n, im in enumerate(images)]
+        rois = [None] * len(images) if rois is None else list(rois)
+        return [self._one(im, r)[0] for im, r in zip(images, rois, strict=True)]
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        return self.detect([image])[0]
+
+    def reset(self) -> None:
+        """Forget the regions of interest of the stream (the next frame searches afresh)."""
+        self._rois.clear()
+
+    def stereo(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both views of a frame of a stream, each from its previous frame's region of interest."""
+        if np.shape(left)[:2] != np.shape(right)[:2]:
+            raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
+        out = []
+        for view, im in enumerate((left, right)):
+            kp, self._rois[view] = self._one(self.prepare(im, view), self._rois.get(view))
+            out.append(kp)
+        return out[0], out[1]
