@@ -302,3 +302,21 @@ def test_without_matplotlib_the_figures_are_refused_before_the_run_and_no_plots_
     assert "pip install 'f2f_track[plots]'" in capsys.readouterr().err and not out.exists()
     assert main(["replay", str(sim_log), "--out", str(out), "--method", "tracker", "--no-plots"]) in (0, None)
     assert (out / "metrics.json").is_file() and not (out / "error.png").exists()
+
+
+def test_demo_images_scores_the_keypoints_found_and_counts_the_rest(tmp_path, capsys, monkeypatch):
+    """Views where no person is found give NaN errors: the summary counts them, never 'nan px'."""
+    import f2f_track.app.render_eval as render_eval
+
+    real = render_eval.detect_dive
+
+    def some_missed(*a, **kw):
+        log, seconds, errors = real(*a, **kw)
+        errors[:5] = np.nan
+        return log, seconds, errors
+
+    monkeypatch.setattr(render_eval, "detect_dive", some_missed)
+    assert main(["demo", "--images", "--duration-s", "1", "--out", str(tmp_path), "--method", "tracker"]) in (0, None)
+    line = next(x for x in capsys.readouterr().out.splitlines() if "visible in the renders" in x)
+    n = int(line.split("on the ")[1].split()[0])
+    assert f": {n - 5} found, mean error" in line and "nan" not in line

@@ -336,8 +336,12 @@ def _demo_images(args) -> None:
     print(f"f2f_track demo --images: {scenario.t_s.size} stereo frames of a rendered {args.scenario} dive "
           f"({args.duration_s:.0f} s), detected by {args.model.name} at {np.median(seconds) * 1e3:.0f} ms per stereo "
           f"pair; overlays and log in {out}")  # fmt: skip
-    print(f"detector on the {errors.size} keypoints visible in the renders: mean error {errors.mean():.1f} px, "
-          f"median {np.median(errors):.1f} px (raw {rig.size[0]}x{rig.size[1]} pixels)")  # fmt: skip
+    found = np.isfinite(errors)  # NaN: no person found in that view
+    summary = "none found"
+    if found.any():
+        summary = (f"{found.sum()} found, mean error {errors[found].mean():.1f} px, median "
+                   f"{np.median(errors[found]):.1f} px (raw {rig.size[0]}x{rig.size[1]} pixels)")  # fmt: skip
+    print(f"detector on the {errors.size} keypoints visible in the renders: {summary}")
     _replay_one(log, rig, args, out)
 
 
