@@ -7,7 +7,7 @@ f2f_track:
     compressed: false            # true: sensor_msgs/CompressedImage on the image topics
     odometry_topic: ""           # nav_msgs/Odometry of the vehicle, for camera_motion; "" = none
     camera_motion_from_command: false  # without odometry: the published camera twist, integrated, as camera_motion
-    model: ""                    # "" = the default model for real images (BlazePose)
+    model: ""                    # "" = the default model for real images (MoveNet Thunder)
     standoff_m: 2.0
     sigma_px: 10.0
     sync_slop_s: 0.01            # approximate-time synchronisation of the four topics
