@@ -38,7 +38,16 @@ import numpy as np
 
 from f2f_track.errors import DetectorError
 from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.regions import RegionDetector, Roi, checked_session, is_sha256, roi_from_points, warp_crop
+from f2f_track.regions import (
+    RegionDetector,
+    Roi,
+    check_cast,
+    check_fraction,
+    checked_session,
+    is_sha256,
+    roi_from_points,
+    warp_crop,
+)
 
 __all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
            "LANDMARKS"]  # fmt: skip
@@ -163,13 +172,8 @@ class BlazePoseCard:
             if not is_sha256(digest):
                 raise DetectorError(f"{source}: card field '{name}_sha256' = {digest!r}, expected 64 hex digits")
         for name in ("pcutoff", "min_detection_score", "min_presence"):
-            v = d.get(name, getattr(cls, name))
-            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0:
-                raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected a number in [0, 1]")
-        v = d.get("white_balance_above_cast", 0.0)
-        if isinstance(v, bool) or not isinstance(v, int | float) or not (v == 0 or 1.0 < v < 100.0):
-            raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {v!r}, expected 0 or a ratio "
-                                "above 1")  # fmt: skip
+            check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
+        check_cast(d.get("white_balance_above_cast", 0.0), source)
         return cls(**d)
 
 

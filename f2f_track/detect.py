@@ -130,7 +130,7 @@ class ModelCard:
             ("stride", np.isfinite(self.stride) and self.stride > 0, "positive"),
             ("bodyparts", 0 < len(set(self.bodyparts)) == len(self.bodyparts), "distinct names"),
             ("locref_stdev", np.isfinite(self.locref_stdev) and self.locref_stdev > 0, "positive"),
-            ("pcutoff", 0 <= self.pcutoff <= 1, "in [0, 1]"),
+            ("pcutoff", 0 < self.pcutoff <= 1, "in (0, 1]: the tracker weights a detection by its likelihood"),
         ]  # fmt: skip
         for name, ok, want in checks:
             if not ok:

@@ -35,7 +35,16 @@ import numpy as np
 
 from f2f_track.errors import DetectorError
 from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.regions import RegionDetector, Roi, checked_session, is_sha256, roi_from_points, warp_crop
+from f2f_track.regions import (
+    RegionDetector,
+    Roi,
+    check_cast,
+    check_fraction,
+    checked_session,
+    is_sha256,
+    roi_from_points,
+    warp_crop,
+)
 
 __all__ = ["MoveNetCard", "MoveNetDetector", "COCO_KEYPOINTS", "region_of"]
 
@@ -89,13 +98,8 @@ class MoveNetCard:
         if not is_sha256(d["model_sha256"]):
             raise DetectorError(f"{source}: card field 'model_sha256' = {d['model_sha256']!r}, expected 64 hex digits")
         for name in ("pcutoff", "min_torso_score"):
-            v = d.get(name, getattr(cls, name))
-            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0:
-                raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected a number in [0, 1]")
-        v = d.get("white_balance_above_cast", 0.0)
-        if isinstance(v, bool) or not isinstance(v, int | float) or not (v == 0 or 1.0 < v < 100.0):
-            raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {v!r}, expected 0 or a ratio "
-                                "above 1")  # fmt: skip
+            check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
+        check_cast(d.get("white_balance_above_cast", 0.0), source)
         return cls(**d)
 
 
@@ -103,7 +107,7 @@ def region_of(keypoints: np.ndarray, min_score: float) -> Roi | None:
     """The region of interest for the next look at a body whose 17 keypoints ``(u_px, v_px,
     score)`` are given (MoveNet's cropping rule, turned upright), or None when its torso is not
     found (no shoulder or no hip at ``min_score``)."""
-    ok = keypoints[:, 2] >= min_score
+    ok = (keypoints[:, 2] >= min_score) & np.isfinite(keypoints).all(axis=1)  # NaN: a broken model's output
     if not (ok[list(_SHOULDERS)].any() and ok[list(_HIPS)].any()):
         return None
     uv = keypoints[:, :2]
@@ -165,8 +169,9 @@ class MoveNetDetector(RegionDetector):
             out[k, 2] = min(k17[a, 2], k17[b, 2])
         return out
 
-    def _torso_score(self, k17: np.ndarray) -> float:
-        s = k17[:, 2]
+    @staticmethod
+    def _torso_score(k17: np.ndarray) -> float:
+        s = np.where(np.isfinite(k17).all(axis=1), k17[:, 2], 0.0)  # NaN: a broken model's output
         return float(min(s[list(_SHOULDERS)].max(), s[list(_HIPS)].max()))
 
     def search(self, image: np.ndarray) -> tuple[np.ndarray, Roi | None]:

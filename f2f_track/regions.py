@@ -20,7 +20,8 @@ import numpy as np
 from f2f_track.errors import DetectorError
 from f2f_track.imaging import auto_white_balance
 
-__all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256", "RegionDetector"]
+__all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256", "RegionDetector",
+           "check_fraction", "check_cast"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,22 @@ def sha256_file(path: Path) -> str:
 
 def is_sha256(digest) -> bool:
     return isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)
+
+
+def check_fraction(value, name: str, source: str, above_zero: bool = False) -> None:
+    """A card's number in [0, 1] (``above_zero``: in (0, 1], as a likelihood cut-off must be: the
+    tracker weights a detection by its likelihood)."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0 or \
+            (above_zero and value == 0):  # fmt: skip
+        raise DetectorError(f"{source}: card field {name!r} = {value!r}, expected a number in "
+                            f"{'(0, 1]' if above_zero else '[0, 1]'}")  # fmt: skip
+
+
+def check_cast(value, source: str) -> None:
+    """A card's ``white_balance_above_cast``: 0 (never) or a colour-cast ratio above 1."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (value == 0 or 1.0 < value < 100.0):
+        raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {value!r}, expected 0 or a ratio "
+                            "above 1")  # fmt: skip
 
 
 def checked_session(path: Path, digest: str, source: str, providers: Sequence[str] = ("CPUExecutionProvider",),

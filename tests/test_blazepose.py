@@ -86,6 +86,7 @@ def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
 def test_a_malformed_card_names_its_field(tmp_path):
     text = BLAZEPOSE.read_text()
     for old, new, field in (("pcutoff: 0.5", "pcutoff: 7", "pcutoff"),
+                            ("pcutoff: 0.5", "pcutoff: 0", r"'pcutoff' = 0, expected a number in \(0, 1\]"),
                             ("detector: blazepose_detector.onnx", "detector: ../x.onnx", "detector"),
                             ("kind: blazepose", "kind: blazepose\nlayers: 3", "unknown card fields")):  # fmt: skip
         card = tmp_path / "m.card.yaml"

@@ -143,6 +143,7 @@ def test_bodypart_map_and_fixed_batch(tmp_path):
         ({"input_size": [240, 320]}, r"input 'image' has shape \['B', 3, 240, 320\], the card says NCHW 240x320"),
         ({"input_layout": "NHWC"}, r"the card says NHWC 320x240 \(axis 1: 3, expected 240\)"),
         ({"mapping": {"nose_bridge": 3}}, r"bodypart 'nose_bridge' maps to 3: expected a keypoint name or a list"),
+        ({"pcutoff": 0.0}, r"card field 'pcutoff' = 0.0, expected in \(0, 1\]"),
     ],
 )
 def test_bad_cards_name_the_field(tmp_path, change, match):

@@ -58,6 +58,7 @@ def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
 def test_a_malformed_card_names_its_field(tmp_path):
     text = DEFAULT_MODEL.read_text()
     for old, new, field in (("pcutoff: 0.2", "pcutoff: 7", "pcutoff"),
+                            ("pcutoff: 0.2", "pcutoff: 0", r"'pcutoff' = 0, expected a number in \(0, 1\]"),
                             ("model: movenet_thunder.onnx", "model: ../x.onnx", "'model'"),
                             ("model_sha256: 3a", "model_sha256: zz", "model_sha256"),
                             ("kind: movenet", "kind: movenet\nlayers: 3", "unknown card fields")):  # fmt: skip
@@ -75,6 +76,26 @@ def test_images_too_small_or_not_bgr_bytes_are_refused(movenet):
         movenet(np.zeros((200, 200, 3), np.float32))
     with pytest.raises(DetectorError, match="differ in size"):
         movenet.stereo(np.zeros((200, 200, 3), np.uint8), np.zeros((100, 200, 3), np.uint8))
+
+
+def test_a_model_that_outputs_nan_finds_no_one_and_raises_nothing(movenet):
+    from types import SimpleNamespace
+
+    class NanSession:
+        def get_inputs(self):
+            return [SimpleNamespace(name="input:0", shape=[1, 256, 256, 3], type="tensor(int32)")]
+
+        def get_outputs(self):
+            return [SimpleNamespace(name="Identity:0", shape=[1, 1, 17, 3])]
+
+        def run(self, names, feed):
+            return [np.full((1, 1, 17, 3), np.nan, np.float32)]
+
+    broken = MoveNetDetector(NanSession(), movenet.card)
+    kp = broken(np.full((240, 320, 3), 90, np.uint8))
+    assert np.isnan(kp).all() and broken.stats["searches"] == 1
+    left, right = broken.stereo(np.zeros((240, 320, 3), np.uint8), np.zeros((240, 320, 3), np.uint8))
+    assert np.isnan(left).all() and np.isnan(right).all() and broken._rois == {0: None, 1: None}
 
 
 def test_no_person_in_a_blank_image_is_nan_not_a_guess(movenet):
