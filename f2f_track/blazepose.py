@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -41,10 +41,10 @@ from f2f_track.keypoints import N_KEYPOINTS
 from f2f_track.regions import (
     RegionDetector,
     Roi,
+    card_fields,
     check_cast,
     check_fraction,
     checked_session,
-    is_sha256,
     roi_from_points,
     warp_crop,
 )
@@ -155,22 +155,7 @@ class BlazePoseCard:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "card") -> BlazePoseCard:
-        d = {k: v for k, v in d.items() if k != "kind"}
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise DetectorError(f"{source}: unknown card fields {unknown}")
-        missing = [n for n in ("detector", "detector_sha256", "landmarks", "landmarks_sha256") if n not in d]
-        if missing:
-            raise DetectorError(f"{source}: missing card field(s) {missing}")
-        for name in ("detector", "landmarks"):
-            v = d[name]
-            if not isinstance(v, str) or Path(v).name != v or not v.endswith(".onnx"):
-                raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected an .onnx file name beside "
-                                    "the card")  # fmt: skip
-            digest = d[f"{name}_sha256"]
-            if not is_sha256(digest):
-                raise DetectorError(f"{source}: card field '{name}_sha256' = {digest!r}, expected 64 hex digits")
+        d = card_fields(cls, d, ("detector", "landmarks"), source)
         for name in ("pcutoff", "min_detection_score", "min_presence"):
             check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
         check_cast(d.get("white_balance_above_cast", 0.0), source)

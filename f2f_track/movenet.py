@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,10 +38,10 @@ from f2f_track.keypoints import N_KEYPOINTS
 from f2f_track.regions import (
     RegionDetector,
     Roi,
+    card_fields,
     check_cast,
     check_fraction,
     checked_session,
-    is_sha256,
     roi_from_points,
     warp_crop,
 )
@@ -85,18 +85,7 @@ class MoveNetCard:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "card") -> MoveNetCard:
-        d = {k: v for k, v in d.items() if k != "kind"}
-        unknown = sorted(set(d) - {f.name for f in fields(cls)})
-        if unknown:
-            raise DetectorError(f"{source}: unknown card fields {unknown}")
-        missing = [n for n in ("model", "model_sha256") if n not in d]
-        if missing:
-            raise DetectorError(f"{source}: missing card field(s) {missing}")
-        v = d["model"]
-        if not isinstance(v, str) or Path(v).name != v or not v.endswith(".onnx"):
-            raise DetectorError(f"{source}: card field 'model' = {v!r}, expected an .onnx file name beside the card")
-        if not is_sha256(d["model_sha256"]):
-            raise DetectorError(f"{source}: card field 'model_sha256' = {d['model_sha256']!r}, expected 64 hex digits")
+        d = card_fields(cls, d, ("model",), source)
         for name in ("pcutoff", "min_torso_score"):
             check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
         check_cast(d.get("white_balance_above_cast", 0.0), source)

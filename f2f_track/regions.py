@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import cv2
@@ -21,7 +21,7 @@ from f2f_track.errors import DetectorError
 from f2f_track.imaging import auto_white_balance
 
 __all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256", "RegionDetector",
-           "check_fraction", "check_cast"]  # fmt: skip
+           "check_fraction", "check_cast", "card_fields"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,26 @@ def sha256_file(path: Path) -> str:
 
 def is_sha256(digest) -> bool:
     return isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)
+
+
+def card_fields(cls, d: dict, files: Sequence[str], source: str) -> dict:
+    """A card's mapping without its ``kind``, checked against the dataclass ``cls``: no unknown
+    field, and each of ``files`` an ``.onnx`` file name beside the card with its ``<file>_sha256``."""
+    d = {k: v for k, v in d.items() if k != "kind"}
+    unknown = sorted(set(d) - {f.name for f in fields(cls)})
+    if unknown:
+        raise DetectorError(f"{source}: unknown card fields {unknown}")
+    missing = [n for f in files for n in (f, f"{f}_sha256") if n not in d]
+    if missing:
+        raise DetectorError(f"{source}: missing card field(s) {missing}")
+    for name in files:
+        v = d[name]
+        if not isinstance(v, str) or Path(v).name != v or not v.endswith(".onnx"):
+            raise DetectorError(f"{source}: card field {name!r} = {v!r}, expected an .onnx file name beside the card")
+        if not is_sha256(d[f"{name}_sha256"]):
+            raise DetectorError(f"{source}: card field '{name}_sha256' = {d[f'{name}_sha256']!r}, expected 64 hex "
+                                "digits")  # fmt: skip
+    return d
 
 
 def check_fraction(value, name: str, source: str, above_zero: bool = False) -> None:
