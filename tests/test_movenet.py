@@ -55,6 +55,17 @@ def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
         KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
 
 
+def test_a_model_of_another_shape_under_a_movenet_card_is_refused(tmp_path):
+    from f2f_track.regions import sha256_file
+
+    shutil.copy(RENDER_MODEL, tmp_path / "other.onnx")
+    text = DEFAULT_MODEL.read_text().replace("model: movenet_thunder.onnx", "model: other.onnx")
+    text = text.replace(KeypointDetector.load().card.model_sha256, sha256_file(tmp_path / "other.onnx"))
+    (tmp_path / "m.card.yaml").write_text(text)
+    with pytest.raises(DetectorError, match=r"the model's input is .* expected int32 \(1, 256, 256, 3\)"):
+        KeypointDetector.load(tmp_path / "m.card.yaml")
+
+
 def test_a_malformed_card_names_its_field(tmp_path):
     text = DEFAULT_MODEL.read_text()
     for old, new, field in (("pcutoff: 0.2", "pcutoff: 7", "pcutoff"),
