@@ -14,5 +14,5 @@ description: 'The default model for real images: MoveNet SinglePose Thunder (COC
   (f2f-track bench detector --labels): PCK@0.2 torso 0.82 (BlazePose 0.70), left/right swaps 15 %
   of pairs (BlazePose 19 %), through water 0.78 / 0.62 / 0.79 (clear, turbid, dark at 3 m;
   BlazePose 0.59 / 0.47 / 0.57); 8.4-9.3 stereo frames/s end to end with the tracker on 2 cores
-  (BlazePose 10.9-12.8). Likelihood cut-off 0.2 (below it 4 of 20 keypoints were right through the
+  (BlazePose 10.9-13.4). Likelihood cut-off 0.2 (below it 4 of 20 keypoints were right through the
   four looks). models/README.md has the measurements.'
