@@ -45,6 +45,7 @@ from f2f_track.regions import (
     check_cast,
     check_fraction,
     checked_session,
+    pair_means,
     roi_from_points,
     warp_crop,
 )
@@ -233,11 +234,7 @@ class BlazePoseDetector(RegionDetector):
 
     def keypoints(self, landmarks: np.ndarray, presence: float) -> np.ndarray:
         """Our six keypoints (6, 3) ``(u_px, v_px, likelihood)`` from the 39 landmarks."""
-        out = np.empty((N_KEYPOINTS, 3))
-        for k, (a, b) in enumerate(_OURS):
-            out[k, :2] = 0.5 * (landmarks[a, :2] + landmarks[b, :2])
-            out[k, 2] = presence * min(landmarks[a, 3], landmarks[b, 3])
-        return out
+        return pair_means(landmarks, presence * landmarks[:, 3], _OURS)
 
     # ---- the detector's interface ----------------------------------------------------------
 

@@ -42,6 +42,7 @@ from f2f_track.regions import (
     check_cast,
     check_fraction,
     checked_session,
+    pair_means,
     roi_from_points,
     warp_crop,
 )
@@ -152,11 +153,7 @@ class MoveNetDetector(RegionDetector):
     @staticmethod
     def keypoints(k17: np.ndarray) -> np.ndarray:
         """Our six keypoints (6, 3) ``(u_px, v_px, likelihood)`` from COCO's 17."""
-        out = np.empty((N_KEYPOINTS, 3))
-        for k, (a, b) in enumerate(_OURS):
-            out[k, :2] = 0.5 * (k17[a, :2] + k17[b, :2])
-            out[k, 2] = min(k17[a, 2], k17[b, 2])
-        return out
+        return pair_means(k17, k17[:, 2], _OURS)
 
     @staticmethod
     def _torso_score(k17: np.ndarray) -> float:

@@ -21,7 +21,7 @@ from f2f_track.errors import DetectorError
 from f2f_track.imaging import auto_white_balance
 
 __all__ = ["Roi", "roi_from_points", "warp_crop", "sha256_file", "checked_session", "is_sha256", "RegionDetector",
-           "check_fraction", "check_cast", "card_fields"]  # fmt: skip
+           "check_fraction", "check_cast", "card_fields", "pair_means"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,14 @@ def sha256_file(path: Path) -> str:
 
 def is_sha256(digest) -> bool:
     return isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)
+
+
+def pair_means(points: np.ndarray, scores: np.ndarray, pairs) -> np.ndarray:
+    """Our six keypoints (6, 3) ``(u_px, v_px, likelihood)``: each the mean of a pair of a
+    network's points ``(M, >=2)`` (the same index twice: that point itself), its likelihood the
+    lower of the pair's ``scores``."""
+    a, b = np.asarray(pairs).T
+    return np.column_stack([0.5 * (points[a, :2] + points[b, :2]), np.minimum(scores[a], scores[b])])
 
 
 def card_fields(cls, d: dict, files: Sequence[str], source: str) -> dict:
