@@ -21,7 +21,9 @@ def _model(w_exact: np.ndarray, w_other: np.ndarray):
     nodes = [helper.make_node("MatMul", ["x", "a"], ["h"]), helper.make_node("MatMul", ["h", "b"], ["y"])]
     inits = [numpy_helper.from_array(w_exact, "a"), numpy_helper.from_array(w_other, "b")]
     graph = helper.make_graph(nodes, "g", [x], [y], inits)
-    return helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8  # the shipped files' IR version; the newest onnx writes one onnxruntime 1.19 refuses
+    return model
 
 
 def test_exact_float16_weights_are_stored_half_and_compute_the_same(tmp_path):
