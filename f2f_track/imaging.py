@@ -16,28 +16,39 @@ __all__ = ["cast", "gray_world", "auto_white_balance", "clahe", "PREPROCESS"]
 
 
 def _means(image: np.ndarray) -> np.ndarray:
-    step = max(1, min(image.shape[:2]) // 120)  # a subsample: the means of a 640x480 image in ~0.1 ms
-    return image[::step, ::step].reshape(-1, 3).mean(axis=0) + 1e-6
+    """The three channel means over every pixel (cv2.mean: 0.06 ms for 640x480 here, where numpy
+    took 0.7 ms on a subsample)."""
+    return np.array(cv2.mean(image)[:3]) + 1e-6
+
+
+def _cast(m: np.ndarray) -> float:
+    return float(m.max() / m.min())
 
 
 def cast(image: np.ndarray) -> float:
     """The colour cast: the largest channel mean over the smallest."""
-    m = _means(image)
-    return float(m.max() / m.min())
+    return _cast(_means(image))
+
+
+def _gray_world(image: np.ndarray, m: np.ndarray) -> np.ndarray:
+    levels = np.arange(256, dtype=np.float32)[:, None] * (m.mean() / m).astype(np.float32)
+    return cv2.LUT(image, cv2.convertScaleAbs(levels).reshape(1, 256, 3))
 
 
 def gray_world(image: np.ndarray) -> np.ndarray:
     """White balance: each channel scaled so that the image's mean is grey (rounded and
     saturated to uint8). Through a per-channel lookup table: the same pixels as scaling the
-    whole image in float (``tests/test_imaging.py``), 1.5 ms instead of 6.5 for 640x480 here."""
-    m = _means(image)
-    levels = np.arange(256, dtype=np.float32)[:, None] * (m.mean() / m).astype(np.float32)
-    return cv2.LUT(image, cv2.convertScaleAbs(levels).reshape(1, 256, 3))
+    whole image in float (``tests/test_imaging.py``), 0.7 ms instead of 6.5 for 640x480 here."""
+    return _gray_world(image, _means(image))
 
 
 def auto_white_balance(image: np.ndarray, above_cast: float) -> np.ndarray:
-    """:func:`gray_world` where the image's :func:`cast` exceeds ``above_cast`` (0: never)."""
-    return gray_world(image) if above_cast > 0 and cast(image) > above_cast else image
+    """:func:`gray_world` where the image's :func:`cast` exceeds ``above_cast`` (0: never); the
+    channel means are taken once for both."""
+    if above_cast <= 0:
+        return image
+    m = _means(image)
+    return _gray_world(image, m) if _cast(m) > above_cast else image
 
 
 def clahe(image: np.ndarray) -> np.ndarray:

@@ -38,6 +38,14 @@ def test_gray_world_is_the_whole_image_scaled_in_float(rng):
         assert np.array_equal(gray_world(image), scaled) and (scaled[..., 2] == 255).any()
 
 
+def test_the_channel_means_are_over_every_pixel(rng):
+    from f2f_track.imaging import _means
+
+    image = rng.integers(0, 256, (480, 640, 3), dtype=np.uint8)
+    image[::2, ::2] = 0  # a subsample would miss these and see brighter means
+    assert np.allclose(_means(image), image.reshape(-1, 3).mean(axis=0) + 1e-6, rtol=0, atol=1e-9)
+
+
 def test_auto_white_balance_leaves_a_photo_without_a_cast_alone(rng):
     photo = _scene(rng)
     assert auto_white_balance(photo, 1.4) is photo
