@@ -192,11 +192,17 @@ class BlazePoseDetector(RegionDetector):
 
     @classmethod
     def from_card(cls, card: BlazePoseCard, folder: Path, source: str,
-                  providers: Sequence[str] = ("CPUExecutionProvider",)) -> BlazePoseDetector:  # fmt: skip
-        sessions = [checked_session(folder / name, digest, source, providers)
+                  providers: Sequence[str] = ("CPUExecutionProvider",),
+                  threads: int = 2) -> BlazePoseDetector:  # fmt: skip
+        """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
+        as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
+        sessions = [checked_session(folder / name, digest, source, providers, threads)
                     for name, digest in ((card.detector, card.detector_sha256),
                                          (card.landmarks, card.landmarks_sha256))]  # fmt: skip
-        return cls(sessions[0], sessions[1], card, source)
+        det = cls(sessions[0], sessions[1], card, source)
+        if threads >= 2:
+            det._reopen = lambda: cls.from_card(card, folder, source, providers, threads // 2)
+        return det
 
     # ---- the two stages --------------------------------------------------------------------
 

@@ -245,9 +245,9 @@ class KeypointDetector:
         import yaml
 
         model_path = DEFAULT_MODEL if model_path is None else Path(model_path)
-        cpath = model_path if model_path.name.endswith(".card.yaml") else card_path(model_path)
         if not model_path.is_file():
             raise DetectorError(f"{model_path}: no such model file")
+        cpath = model_path if model_path.name.endswith(".card.yaml") else card_path(model_path)
         try:
             doc = load_yaml(cpath.read_text(encoding="utf-8"))
         except OSError as exc:

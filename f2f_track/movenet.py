@@ -133,8 +133,14 @@ class MoveNetDetector(RegionDetector):
 
     @classmethod
     def from_card(cls, card: MoveNetCard, folder: Path, source: str,
-                  providers: Sequence[str] = ("CPUExecutionProvider",)) -> MoveNetDetector:  # fmt: skip
-        return cls(checked_session(folder / card.model, card.model_sha256, source, providers), card, source)
+                  providers: Sequence[str] = ("CPUExecutionProvider",),
+                  threads: int = 2) -> MoveNetDetector:  # fmt: skip
+        """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
+        as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
+        det = cls(checked_session(folder / card.model, card.model_sha256, source, providers, threads), card, source)
+        if threads >= 2:
+            det._reopen = lambda: cls.from_card(card, folder, source, providers, threads // 2)
+        return det
 
     # ---- the network on one region ----------------------------------------------------------
 

@@ -1,16 +1,18 @@
 """What the real-image detectors share: square regions of interest turned upright, the crop
 they cut, model files checked against their card's sha256 before onnxruntime opens them, and
 the interface of a detector that follows each view's region from frame to frame
-(:class:`RegionDetector`).
+(:class:`RegionDetector`), the two views of a stereo frame run side by side.
 
 onnxruntime is imported when a session is opened, not with the package.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -143,11 +145,22 @@ class RegionDetector:
     ``stereo(left, right)`` keeps each view's region from frame to frame; ``detect(images,
     rois=...)`` takes the regions from the caller (a person's box, a tracker's prediction:
     :meth:`roi_from_box`).
+
+    **Both views at once.** Where ``_reopen`` is set (``from_card`` sets it when its sessions
+    have two threads or more), ``stereo`` runs the two views side by side, each on a session of
+    half the threads (opened at the first stereo frame and shared by both views: onnxruntime's
+    ``run`` may be called from two threads). On two cores that is one thread a view instead of
+    two threads a view taking turns: small layers split over two threads wait on each other.
+    The keypoints are the same; ``tests/test_movenet.py`` compares them.
     """
 
     card = None
     stats: dict
     _rois: dict
+    #: ``() -> detector`` of the same model on sessions of half the threads; None: one view after the other.
+    _reopen: Callable[[], RegionDetector] | None = None
+    _views: list | None = None
+    _pool: ThreadPoolExecutor | None = None
 
     def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
         raise NotImplementedError
@@ -185,12 +198,33 @@ class RegionDetector:
         """Forget the regions of interest of the stream (the next frame searches afresh)."""
         self._rois.clear()
 
+    def _view(self, view: int, image: np.ndarray) -> tuple[np.ndarray, Roi | None]:
+        det = self if self._views is None else self._views[view]
+        return det._one(det.prepare(image, view), self._rois.get(view))
+
     def stereo(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both views of a frame of a stream, each from its previous frame's region of interest."""
         if np.shape(left)[:2] != np.shape(right)[:2]:
             raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
-        out = []
-        for view, im in enumerate((left, right)):
-            kp, self._rois[view] = self._one(self.prepare(im, view), self._rois.get(view))
-            out.append(kp)
-        return out[0], out[1]
+        if self._reopen is None:
+            out = [self._view(0, left), self._view(1, right)]
+        else:
+            if self._views is None:
+                half = self._reopen()
+                self._views = [half, copy.copy(half)]
+                for det in self._views:
+                    det.stats = dict.fromkeys(self.stats, 0)
+                self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="f2f-right-view")
+            right_view = self._pool.submit(self._view, 1, right)
+            try:
+                first = self._view(0, left)
+            finally:
+                wait([right_view])  # the right view never runs on past this call
+            out = [first, right_view.result()]
+            for det in self._views:  # the views' counters into the detector's own
+                for k, v in det.stats.items():
+                    self.stats[k] += v
+                det.stats = dict.fromkeys(det.stats, 0)
+        for view, (_, roi) in enumerate(out):
+            self._rois[view] = roi
+        return out[0][0], out[1][0]

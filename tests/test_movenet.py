@@ -198,3 +198,34 @@ def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys, peopl
     assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0
 
 
+
+
+def test_the_two_views_side_by_side_give_the_keypoints_of_one_after_the_other():
+    import dataclasses
+
+    from f2f_track.app.cli import _load_rig
+    from f2f_track.sim.detector import DetectorModel
+    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+    from f2f_track.sim.scenes import scenario_frames
+
+    rig = _load_rig(None)
+    sc = make_scenario(dataclasses.replace(SCENARIOS["side_on"], duration_s=0.4), rig, DetectorModel(), seed=0)
+    frames = list(scenario_frames(sc, seed=0))
+    side_by_side, in_turn = KeypointDetector.load(), KeypointDetector.load()
+    in_turn._reopen = None  # one view after the other, on the two-thread session
+    for f in frames:
+        a, b = side_by_side.stereo(f.left, f.right), in_turn.stereo(f.left, f.right)
+        assert np.allclose(np.nan_to_num(a, nan=-1.0), np.nan_to_num(b, nan=-1.0), atol=1e-3)
+    assert side_by_side._views is not None and in_turn._views is None
+    assert side_by_side.stats == in_turn.stats and sum(side_by_side.stats.values()) == 2 * len(frames)
+    assert {k: v is None for k, v in side_by_side._rois.items()} == {k: v is None for k, v in in_turn._rois.items()}
+
+
+def test_a_bad_right_view_is_the_detectors_error_and_the_stream_goes_on(movenet):
+    ok = np.full((240, 320, 3), 90, np.uint8)
+    with pytest.raises(DetectorError, match="image 1"):
+        movenet.stereo(ok, np.zeros((240, 320), np.uint8))
+    with pytest.raises(DetectorError, match="image 0"):
+        movenet.stereo(np.zeros((240, 320), np.uint8), ok)
+    left, right = movenet.stereo(ok, ok)
+    assert np.isnan(left).all() and np.isnan(right).all()
