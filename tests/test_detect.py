@@ -185,6 +185,9 @@ def test_bad_images_and_missing_files(tmp_path):
         det.stereo(np.zeros((480, 640, 3), np.uint8), np.zeros((240, 320, 3), np.uint8))
     with pytest.raises(DetectorError, match="no such model file"):
         KeypointDetector.load(tmp_path / "none.onnx")
+    for not_a_file in ("", tmp_path):  # a blank --model, a folder
+        with pytest.raises(DetectorError, match="no such model file"):
+            KeypointDetector.load(not_a_file)
     (tmp_path / "bare.onnx").write_bytes(path.read_bytes())
     with pytest.raises(DetectorError, match="cannot read the model card"):
         KeypointDetector.load(tmp_path / "bare.onnx")
