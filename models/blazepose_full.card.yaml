@@ -14,5 +14,5 @@ source: 'MediaPipe Pose (BlazePose, Google): pose_detection.tflite and pose_land
 description: 'BlazePose''s person detector and "full" landmark
   model. On 28 real labelled people in crowded and occluded photos (f2f-track bench detector
   --labels): PCK@0.2 torso 0.70, left/right swaps 19 % of pairs (mostly people seen from behind),
-  about 110 ms per crop, 12-13 stereo frames/s end to end with the tracker on 2 cores. Likelihood
+  about 110 ms per crop, 13.6-15.8 stereo frames/s end to end with the tracker on 2 cores. Likelihood
   cut-off 0.5 (below it every keypoint was wrong). models/README.md has the measurements.'

@@ -12,7 +12,7 @@ source: 'MoveNet SinglePose Thunder v4 (TF Hub google/movenet/singlepose/thunder
 description: 'The default model for real images: MoveNet SinglePose Thunder (COCO and Active,
   people seen from every side). On 28 real labelled people in crowded and occluded photos
   (f2f-track bench detector --labels): PCK@0.2 torso 0.82 (BlazePose 0.70), left/right swaps 15 %
-  of pairs (BlazePose 19 %), through water 0.78 / 0.62 / 0.79 (clear, turbid, dark at 3 m;
-  BlazePose 0.59 / 0.47 / 0.57); 8.4-9.3 stereo frames/s end to end with the tracker on 2 cores
-  (BlazePose 10.9-13.4). Likelihood cut-off 0.2 (below it 4 of 20 keypoints were right through the
+  of pairs (BlazePose 19 %), through water 0.77 / 0.62 / 0.78 (clear, turbid, dark at 3 m;
+  BlazePose 0.60 / 0.47 / 0.57); 10.1 stereo frames/s median (9.5-10.5) end to end with the
+  tracker on 2 cores (BlazePose 13.6-15.8). Likelihood cut-off 0.2 (below it 4 of 20 keypoints were right through the
   four looks). models/README.md has the measurements.'
