@@ -309,6 +309,8 @@ def run_servo(method: str, rig: StereoRig, spec: ServoSpec | None = None, seed: 
     det_rng, odo_rng = np.random.default_rng([seed, 1]), np.random.default_rng([seed, 2])
     motion = DIVER_MOTIONS[spec.motion]
     model = _make(method, rig, spec, keypoint_model, **config)
+    if hasattr(keypoint_model, "reset"):  # a run starts without the regions of the one before
+        keypoint_model.reset()
     ibvs = getattr(model, "ibvs", None)
     veh = spec.vehicle
     cam2veh = np.asarray(veh.cam2vehicle, dtype=np.float64)

@@ -88,6 +88,17 @@ def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig
     assert (run.status == "tracking").sum() > 5 and np.isfinite(run.twist).all()
 
 
+def test_a_loop_on_images_does_not_start_from_the_regions_of_the_run_before(paper_rig):
+    from f2f_track.detect import KeypointDetector
+
+    model = KeypointDetector.load()  # MoveNet: each view follows its region from frame to frame
+    spec = ServoSpec(duration_s=1.0)
+    first = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
+    assert model._rois  # the stream left its regions behind
+    again = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
+    assert np.array_equal(first.twist, again.twist, equal_nan=True)
+
+
 def test_servo_verdicts_compare_each_run_with_its_perfect_perception_run():
     from f2f_track.app.bench import ServoRow, servo_verdicts
     from f2f_track.sim.servo import ServoSummary
