@@ -201,7 +201,7 @@ class BlazePoseDetector(RegionDetector):
                                          (card.landmarks, card.landmarks_sha256))]  # fmt: skip
         det = cls(sessions[0], sessions[1], card, source)
         if threads >= 2:
-            det._reopen = lambda: cls.from_card(card, folder, source, providers, threads // 2)
+            det.side_by_side(cls.from_card(card, folder, source, providers, threads // 2))
         return det
 
     # ---- the two stages --------------------------------------------------------------------

@@ -139,7 +139,7 @@ class MoveNetDetector(RegionDetector):
         as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
         det = cls(checked_session(folder / card.model, card.model_sha256, source, providers, threads), card, source)
         if threads >= 2:
-            det._reopen = lambda: cls.from_card(card, folder, source, providers, threads // 2)
+            det.side_by_side(cls.from_card(card, folder, source, providers, threads // 2))
         return det
 
     # ---- the network on one region ----------------------------------------------------------

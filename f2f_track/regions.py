@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -146,21 +146,27 @@ class RegionDetector:
     rois=...)`` takes the regions from the caller (a person's box, a tracker's prediction:
     :meth:`roi_from_box`).
 
-    **Both views at once.** Where ``_reopen`` is set (``from_card`` sets it when its sessions
-    have two threads or more), ``stereo`` runs the two views side by side, each on a session of
-    half the threads (opened at the first stereo frame and shared by both views: onnxruntime's
-    ``run`` may be called from two threads). On two cores that is one thread a view instead of
-    two threads a view taking turns: small layers split over two threads wait on each other.
-    The keypoints are the same; ``tests/test_movenet.py`` compares them.
+    **Both views at once.** Given :meth:`side_by_side` (``from_card`` does it when its sessions
+    have two threads or more), ``stereo`` runs the two views at the same time, each on a session
+    of half the threads (one session shared by both views: onnxruntime's ``run`` may be called
+    from two threads). On two cores that is one thread a view instead of two threads a view
+    taking turns: small layers split over two threads wait on each other. The keypoints are the
+    same; ``tests/test_movenet.py`` compares them.
     """
 
     card = None
     stats: dict
     _rois: dict
-    #: ``() -> detector`` of the same model on sessions of half the threads; None: one view after the other.
-    _reopen: Callable[[], RegionDetector] | None = None
-    _views: list | None = None
+    _views: list | None = None  # the two views' detectors (side by side), or None: one view after the other
     _pool: ThreadPoolExecutor | None = None
+
+    def side_by_side(self, half: RegionDetector) -> None:
+        """Run the two views of :meth:`stereo` at the same time on ``half``, the same model on
+        sessions of half the threads."""
+        self._views = [half, copy.copy(half)]
+        for det in self._views:
+            det.stats = dict.fromkeys(self.stats, 0)
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="f2f-right-view")
 
     def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
         raise NotImplementedError
@@ -206,15 +212,9 @@ class RegionDetector:
         """Both views of a frame of a stream, each from its previous frame's region of interest."""
         if np.shape(left)[:2] != np.shape(right)[:2]:
             raise DetectorError(f"left image {np.shape(left)[:2]} and right {np.shape(right)[:2]} differ in size")
-        if self._reopen is None:
+        if self._views is None:
             out = [self._view(0, left), self._view(1, right)]
         else:
-            if self._views is None:
-                half = self._reopen()
-                self._views = [half, copy.copy(half)]
-                for det in self._views:
-                    det.stats = dict.fromkeys(self.stats, 0)
-                self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="f2f-right-view")
             right_view = self._pool.submit(self._view, 1, right)
             try:
                 first = self._view(0, left)

@@ -211,12 +211,14 @@ def test_the_two_views_side_by_side_give_the_keypoints_of_one_after_the_other():
     rig = _load_rig(None)
     sc = make_scenario(dataclasses.replace(SCENARIOS["side_on"], duration_s=0.4), rig, DetectorModel(), seed=0)
     frames = list(scenario_frames(sc, seed=0))
-    side_by_side, in_turn = KeypointDetector.load(), KeypointDetector.load()
-    in_turn._reopen = None  # one view after the other, on the two-thread session
+    side_by_side = KeypointDetector.load()
+    in_turn = MoveNetDetector.from_card(side_by_side.card, MODELS_DIR, "in turn", threads=2)
+    in_turn._views = None  # one view after the other, on the two-thread session
     for f in frames:
         a, b = side_by_side.stereo(f.left, f.right), in_turn.stereo(f.left, f.right)
         assert np.allclose(np.nan_to_num(a, nan=-1.0), np.nan_to_num(b, nan=-1.0), atol=1e-3)
     assert side_by_side._views is not None and in_turn._views is None
+    assert side_by_side._views[0].session is side_by_side._views[1].session is not side_by_side.session
     assert side_by_side.stats == in_turn.stats and sum(side_by_side.stats.values()) == 2 * len(frames)
     assert {k: v is None for k, v in side_by_side._rois.items()} == {k: v is None for k, v in in_turn._rois.items()}
 
