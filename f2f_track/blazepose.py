@@ -196,12 +196,14 @@ class BlazePoseDetector(RegionDetector):
                   threads: int = 2) -> BlazePoseDetector:  # fmt: skip
         """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
         as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
-        sessions = [checked_session(folder / name, digest, source, providers, threads)
-                    for name, digest in ((card.detector, card.detector_sha256),
-                                         (card.landmarks, card.landmarks_sha256))]  # fmt: skip
-        det = cls(sessions[0], sessions[1], card, source)
+        def opened(n: int) -> BlazePoseDetector:
+            return cls(*(checked_session(folder / name, digest, source, providers, n)
+                         for name, digest in ((card.detector, card.detector_sha256),
+                                              (card.landmarks, card.landmarks_sha256))), card, source)  # fmt: skip
+
+        det = opened(threads)
         if threads >= 2:
-            det.side_by_side(cls.from_card(card, folder, source, providers, threads // 2))
+            det.side_by_side(opened(threads // 2))
         return det
 
     # ---- the two stages --------------------------------------------------------------------

@@ -137,9 +137,12 @@ class MoveNetDetector(RegionDetector):
                   threads: int = 2) -> MoveNetDetector:  # fmt: skip
         """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
         as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
-        det = cls(checked_session(folder / card.model, card.model_sha256, source, providers, threads), card, source)
+        def opened(n: int) -> MoveNetDetector:
+            return cls(checked_session(folder / card.model, card.model_sha256, source, providers, n), card, source)
+
+        det = opened(threads)
         if threads >= 2:
-            det.side_by_side(cls.from_card(card, folder, source, providers, threads // 2))
+            det.side_by_side(opened(threads // 2))
         return det
 
     # ---- the network on one region ----------------------------------------------------------

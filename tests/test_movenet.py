@@ -231,3 +231,10 @@ def test_a_bad_right_view_is_the_detectors_error_and_the_stream_goes_on(movenet)
         movenet.stereo(np.zeros((240, 320), np.uint8), ok)
     left, right = movenet.stereo(ok, ok)
     assert np.isnan(left).all() and np.isnan(right).all()
+
+
+def test_four_threads_give_two_views_of_two_threads_each_and_no_deeper():
+    det = MoveNetDetector.from_card(KeypointDetector.load().card, MODELS_DIR, "four", threads=4)
+    assert det._views is not None and all(v._views is None for v in det._views)
+    single = MoveNetDetector.from_card(det.card, MODELS_DIR, "one", threads=1)
+    assert single._views is None  # nothing to halve: the views take turns
