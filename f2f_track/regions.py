@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
+import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, fields
@@ -159,6 +160,7 @@ class RegionDetector:
     _rois: dict
     _views: list | None = None  # the two views' detectors (side by side), or None: one view after the other
     _pool: ThreadPoolExecutor | None = None
+    _pool_pid: int | None = None
 
     def side_by_side(self, half: RegionDetector) -> None:
         """Run the two views of :meth:`stereo` at the same time on ``half``, the same model on
@@ -166,7 +168,14 @@ class RegionDetector:
         self._views = [half, copy.copy(half)]
         for det in self._views:
             det.stats = dict.fromkeys(self.stats, 0)
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="f2f-right-view")
+        self._pool, self._pool_pid = None, None
+
+    def _right_view_pool(self) -> ThreadPoolExecutor:
+        # A pool's thread does not survive a fork: a child process makes its own.
+        if self._pool is None or self._pool_pid != os.getpid():
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="f2f-right-view")
+            self._pool_pid = os.getpid()
+        return self._pool
 
     def _one(self, image: np.ndarray, roi: Roi | None) -> tuple[np.ndarray, Roi | None]:
         raise NotImplementedError
@@ -215,7 +224,7 @@ class RegionDetector:
         if self._views is None:
             out = [self._view(0, left), self._view(1, right)]
         else:
-            right_view = self._pool.submit(self._view, 1, right)
+            right_view = self._right_view_pool().submit(self._view, 1, right)
             try:
                 first = self._view(0, left)
             finally:

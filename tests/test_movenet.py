@@ -238,3 +238,24 @@ def test_four_threads_give_two_views_of_two_threads_each_and_no_deeper():
     assert det._views is not None and all(v._views is None for v in det._views)
     single = MoveNetDetector.from_card(det.card, MODELS_DIR, "one", threads=1)
     assert single._views is None  # nothing to halve: the views take turns
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="needs os.fork")
+def test_a_stream_goes_on_in_a_forked_child(movenet):
+    """The side-by-side views' worker thread does not survive a fork; the child makes its own
+    (it waited forever on the parent's)."""
+    import os
+    import signal
+
+    im = np.full((240, 320, 3), 90, np.uint8)
+    movenet.stereo(im, im)  # the parent's worker thread exists
+    pid = os.fork()
+    if pid == 0:  # the child: exit 0 if the stream goes on, killed by the alarm if it waits
+        signal.alarm(30)
+        try:
+            left, right = movenet.stereo(im, im)
+            os._exit(0 if np.isnan(left).all() and np.isnan(right).all() else 1)
+        except BaseException:
+            os._exit(2)
+    _, status = os.waitpid(pid, 0)
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, status
