@@ -108,12 +108,19 @@ class MotionConfig:
     about and along the body axes (a hovering robot's sway included); ``diver_*_accel_*``: the
     diver's own, used where the camera's motion is known over both intervals.
     ``init_*_speed_*``: spread of the relative velocity over a track's first interval.
+    ``adapt_accel_max`` (1: off, the default): every 15 frames the accelerations of the motion
+    prior are scaled to ``adapt_accel_gain`` times what the latest 30 second-difference factors
+    show (the root of their chi-square per degree of freedom, times the scale in use), halfway
+    each time, held between 1 and ``adapt_accel_max``: real bodies move faster than the
+    configured prior (docs/tracker.md, "An acceleration prior that follows the data").
     ``body_*_sigma_*_per_sqrt_s``: the random walk's diffusion. ``diver_speed_m_per_s``,
     ``diver_rate_rad_per_s``: where the camera's motion is known, the spread of the diver's own
     motion per frame. ``max_camera_*``: a camera motion faster than this is refused.
     """
 
     motion_model: str = "constant_velocity"
+    adapt_accel_max: float = 1.0
+    adapt_accel_gain: float = 3.0
     body_rot_accel_rad_per_s2: float = 0.5
     body_trans_accel_m_per_s2: float = 0.3
     diver_rot_accel_rad_per_s2: float = 0.25
@@ -130,6 +137,8 @@ class MotionConfig:
     def __post_init__(self):
         _choice(self, "motion_model", MOTION_MODELS)
         _positive(self, *(f.name for f in dataclasses.fields(self) if f.name != "motion_model"))
+        if not self.adapt_accel_max >= 1.0:
+            raise ValueError(f"adapt_accel_max must be >= 1 (1: off), got {self.adapt_accel_max!r}")
 
 
 @dataclass(frozen=True)

@@ -282,7 +282,16 @@ class Tracker:
         lin = None
         if tr.prev is not None and cfg.motion_model == "constant_velocity":
             lin = (tr.pose_before, tr.pose, X_i)
-        graph.add(builders.motion_factor(cfg, tr.last, (i, t_s), tr.pose, tr.prev, lin, (tr.motion_last, D)))
+        if tr.accel_scale != 1.0:
+            k = tr.accel_scale
+            cfg = dataclasses.replace(cfg, body_rot_accel_rad_per_s2=cfg.body_rot_accel_rad_per_s2 * k,
+                                      body_trans_accel_m_per_s2=cfg.body_trans_accel_m_per_s2 * k,
+                                      diver_rot_accel_rad_per_s2=cfg.diver_rot_accel_rad_per_s2 * k,
+                                      diver_trans_accel_m_per_s2=cfg.diver_trans_accel_m_per_s2 * k)  # fmt: skip
+        f = builders.motion_factor(cfg, tr.last, (i, t_s), tr.pose, tr.prev, lin, (tr.motion_last, D))
+        graph.add(f)
+        if lin is not None and self.config.motion.adapt_accel_max > 1.0:
+            tr.motion_factors = (tr.motion_factors + [f])[-30:]
         if D is not None and lin is None:  # else the second difference carries it
             graph.add(builders.slow_diver_factor(cfg, tr.last[0], i, t_s - tr.last[1], tr.pose, D))
         tr.prev = tr.last
@@ -357,6 +366,18 @@ class Tracker:
                 self.history.values.insert_or_assign(builders.keypoint_key(k, i, tr.epoch), tr.landmarks[k])
         tr.last = (i, t_s)
         tr.motion_last = D
+        mcfg = self.config.motion
+        if mcfg.adapt_accel_max > 1.0 and len(tr.motion_factors) >= 15 and i % 15 == 0:
+            est = sm.isam.calculateEstimate()
+            chi = []
+            for f in tr.motion_factors:
+                try:
+                    chi.append(2.0 * f.error(est) / f.dim())
+                except RuntimeError:  # a pose marginalised already
+                    pass
+            if len(chi) >= 10:
+                target = mcfg.adapt_accel_gain * tr.accel_scale * float(np.sqrt(np.mean(chi)))
+                tr.accel_scale = float(np.clip(0.5 * tr.accel_scale + 0.5 * target, 1.0, mcfg.adapt_accel_max))
 
     def _record(self, t_s: float, i: int | None, status: str, flags: tuple[str, ...]) -> None:
         if self.config.smoother.keep_history:

@@ -72,6 +72,8 @@ class TrackState:
     prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
     motion_last: tuple | None = None  # the camera's motion over the last interval (Pose3, covariance)
     mirror_frames: int = 0
+    accel_scale: float = 1.0  # the motion prior's accelerations, times the configured ones
+    motion_factors: list = field(default_factory=list)  # the latest second-difference factors
     # the last init_window_s of used frames, (frame, triangulation, camera motion from the one before)
     recent: list = field(default_factory=list)
 

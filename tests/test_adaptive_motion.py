@@ -1,0 +1,57 @@
+"""The motion prior that follows the data (``adapt_accel_max``, off by default): it leaves a slow
+dive exactly as it was and loosens for a real body's motion, where the fixed prior lets the
+torso stretch along the line of sight (docs/tracker.md)."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from f2f_track import Tracker
+from f2f_track.anthropometry import torso_length
+from f2f_track.sim.detector import DetectorModel
+from f2f_track.sim.scenarios import SCENARIOS, make_scenario
+from f2f_track.tracker.config import MotionConfig, TrackerConfig
+
+MOCAP = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mocap"
+
+
+def _run(rig, sc, **config):
+    sigma_px = DetectorModel(sigma_px=2.0).sigma_at(rig.size[0])  # the 2 px of 640 px on this rig
+    tracker = Tracker(rig, config=TrackerConfig.create(sigma_px=sigma_px, **config))
+    out = [tracker.update(t, left, right) for t, left, right in zip(sc.t_s, sc.left, sc.right, strict=True)]
+    return tracker, out
+
+
+def test_a_slow_dive_is_left_exactly_as_it_was(paper_rig):
+    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0)
+    sc = make_scenario(spec, paper_rig, DetectorModel(sigma_px=2.0), seed=1)
+    fixed, a = _run(paper_rig, sc)
+    adaptive, b = _run(paper_rig, sc, adapt_accel_max=4.0)
+    assert adaptive.track.accel_scale == 1.0
+    for x, y in zip(a, b, strict=True):
+        assert (x is None) == (y is None)
+        if x is not None:
+            assert np.array_equal(x.setpoint_px, y.setpoint_px, equal_nan=True)
+
+
+def test_a_bad_adaptation_bound_is_refused():
+    for bad in (0.5, float("nan"), 0.0):
+        with pytest.raises(ValueError, match="adapt_accel_max"):
+            MotionConfig(adapt_accel_max=bad)
+
+
+@pytest.mark.skipif(not MOCAP.is_dir(), reason="../shared/data/mocap is not present")
+def test_a_real_bodys_motion_loosens_the_prior_and_holds_the_torso(paper_rig):
+    from f2f_track.io.bvh import read_bvh
+    from f2f_track.sim.mocap import mocap_scenario, take_keypoints
+
+    take = take_keypoints(read_bvh(MOCAP / "cmu_01_14.bvh"))
+    sc = mocap_scenario(take, paper_rig, "prone_facing", DetectorModel(sigma_px=2.0), 1, 20.0)
+    truth = torso_length(sc.shape_body.mean(axis=0))
+    _, a = _run(paper_rig, sc)
+    adaptive, b = _run(paper_rig, sc, adapt_accel_max=4.0)
+    assert adaptive.track.accel_scale > 1.5
+    err = [abs(torso_length(next(e for e in reversed(est) if e is not None).shape_body) / truth - 1) for est in (a, b)]
+    assert err[1] < 0.5 * err[0]  # the fixed prior's torso ends ~70 % long here, the adaptive one's far less
