@@ -366,18 +366,24 @@ class Tracker:
                 self.history.values.insert_or_assign(builders.keypoint_key(k, i, tr.epoch), tr.landmarks[k])
         tr.last = (i, t_s)
         tr.motion_last = D
-        mcfg = self.config.motion
-        if mcfg.adapt_accel_max > 1.0 and len(tr.motion_factors) >= 15 and i % 15 == 0:
-            est = sm.isam.calculateEstimate()
-            chi = []
-            for f in tr.motion_factors:
-                try:
-                    chi.append(2.0 * f.error(est) / f.dim())
-                except RuntimeError:  # a pose marginalised already
-                    pass
-            if len(chi) >= 10:
-                target = mcfg.adapt_accel_gain * tr.accel_scale * float(np.sqrt(np.mean(chi)))
-                tr.accel_scale = float(np.clip(0.5 * tr.accel_scale + 0.5 * target, 1.0, mcfg.adapt_accel_max))
+        if self.config.motion.adapt_accel_max > 1.0 and len(tr.motion_factors) >= 15 and i % 15 == 0:
+            self._adapt_motion_prior()
+
+    def _adapt_motion_prior(self) -> None:
+        """``adapt_accel_max``: the motion prior's scale, halfway toward ``adapt_accel_gain``
+        times what the latest second-difference factors show (per track: a new track starts at 1)."""
+        cfg, tr = self.config.motion, self.track
+        est = tr.smoother.isam.calculateEstimate()
+        chi = []
+        for f in tr.motion_factors:
+            try:
+                chi.append(2.0 * f.error(est) / f.dim())
+            except RuntimeError:  # a pose marginalised already
+                pass
+        shown = float(np.sqrt(np.mean(chi))) if len(chi) >= 10 else float("nan")
+        if np.isfinite(shown):
+            target = cfg.adapt_accel_gain * tr.accel_scale * shown
+            tr.accel_scale = float(np.clip(0.5 * tr.accel_scale + 0.5 * target, 1.0, cfg.adapt_accel_max))
 
     def _record(self, t_s: float, i: int | None, status: str, flags: tuple[str, ...]) -> None:
         if self.config.smoother.keep_history:
