@@ -98,6 +98,10 @@ class BlockFixedLagSmoother:
             self.marginalized += len(leaving)
         return self.last_result
 
+    def estimate(self) -> gtsam.Values:
+        """Every variable of the window at its current estimate."""
+        return self.isam.calculateEstimate()
+
     def pose3(self, key: int) -> gtsam.Pose3:
         return self.isam.calculateEstimatePose3(key)
 

@@ -373,7 +373,7 @@ class Tracker:
         """``adapt_accel_max``: the motion prior's scale, halfway toward ``adapt_accel_gain``
         times what the latest second-difference factors show (per track: a new track starts at 1)."""
         cfg, tr = self.config.motion, self.track
-        est = tr.smoother.isam.calculateEstimate()
+        est = tr.smoother.estimate()
         chi = []
         for f in tr.motion_factors:
             try:
