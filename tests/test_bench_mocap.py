@@ -74,3 +74,33 @@ def test_the_mocap_report_names_why_a_run_was_unavailable(capsys):
     assert "in 1 of 2 runs" in out
     assert "take_a" in out and "lost 0.3 s, initializing 0.2 s" in out and "2 init, 1 lost, 0/0 flips" in out
     assert "take_b" not in out
+
+
+def _row(sigma, trk, floor, data, per_frame, shape, availability=1.0):
+    from f2f_track.app.bench import MocapRow
+    from f2f_track.app.evaluation import Summary
+
+    def summary(method, err):
+        return Summary(method, 100, availability if method == "tracker" else 1.0, err, 0.0, err, 0.0, 0.0, 0.0, 0.0)
+
+    dims = dict(zip(("shoulder_width", "hip_width", "torso_length", "neck_to_nose_bridge"), shape, strict=True))
+    return MocapRow("take", "upright_facing", sigma, (summary("tracker", trk), summary("kalman", 99.0),
+                                                      summary("per-frame", per_frame)), floor, dims, data)  # fmt: skip
+
+
+def test_the_mocap_verdicts_count_each_figure_of_the_issue():
+    from f2f_track.app.bench import mocap_verdicts
+
+    rows = [
+        _row(2.0, 15.0, 10.0, 9.0, 160.0, (0.04, -0.04, 0.0, 0.9)),  # on the floor; the head is not scored
+        _row(2.0, 16.0, 10.0, 30.0, 100.0, (0.06, 0.0, 0.0, 0.0), availability=0.98),  # on the bound only
+        _row(2.0, 50.0, 10.0, 20.0, 400.0, (np.nan, 0.0, 0.0, 0.0)),  # neither; no shape is not within
+        _row(10.0, 20.0, 10.0, 50.0, 199.0, (0.09, 0.09, -0.09, 0.5)),  # 2x at 10 px, 10 %; pf just short
+    ]
+    two, ten = mocap_verdicts(rows)
+    assert (two["sigma_px"], two["runs"], ten["runs"]) == (2.0, 3, 1)
+    assert (two["within_floor"], two["data_within_floor"], two["within_bound"]) == (1, 1, 2)
+    assert (two["per_frame_10x"], two["shape_within"], two["available_99"]) == (1, 1, 2)
+    assert two["median_trk_over_floor"] == pytest.approx(1.6)
+    assert two["median_per_frame_over_trk"] == pytest.approx(8.0)  # of 160 / 15, 100 / 16, 400 / 50
+    assert (ten["within_floor"], ten["within_bound"], ten["per_frame_10x"], ten["shape_within"]) == (1, 1, 0, 1)

@@ -25,7 +25,7 @@ from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
 
 __all__ = ["TrackerBench", "DetectorBench", "CausalBoundRow", "ServoRow", "bench_tracker", "bench_detector",
-           "bench_causal_bound", "bench_servo", "servo_verdicts", "bench_mocap", "MocapRow",
+           "bench_causal_bound", "bench_servo", "servo_verdicts", "bench_mocap", "MocapRow", "mocap_verdicts",
            "floor_latencies_s", "rss_mb"]  # fmt: skip
 
 
@@ -423,11 +423,17 @@ def data_only_shape(rig: StereoRig, left, right, body2cam) -> np.ndarray:
         return np.nanmedian(np.array(pts).reshape(-1, 6, 3), axis=0)
 
 
-def _widths(S: np.ndarray) -> np.ndarray:
-    """Shoulder width, hip width and torso length (3,) of a shape (6, 3), metres."""
+SHAPE_DIMENSIONS = ("shoulder_width", "hip_width", "torso_length", "neck_to_nose_bridge")
+# the dimensions issue 11 scores (within 5 % at 2 px, 10 % at 10 px); the head's is reported beside them
+SCORED_DIMENSIONS = SHAPE_DIMENSIONS[:3]
+
+
+def _dimensions(S: np.ndarray) -> np.ndarray:
+    """:data:`SHAPE_DIMENSIONS` (4,) of a shape (6, 3), metres."""
     from f2f_track.anthropometry import torso_length
 
-    return np.array([np.linalg.norm(S[2] - S[3]), np.linalg.norm(S[4] - S[5]), torso_length(S)])
+    return np.array([np.linalg.norm(S[2] - S[3]), np.linalg.norm(S[4] - S[5]), torso_length(S),
+                     np.linalg.norm(S[0] - S[1])])  # fmt: skip
 
 
 def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, standoff_m: float = 2.0,
@@ -446,17 +452,48 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     truth_px = sc.true_setpoint_px(standoff_m)
     floor = rigid_floor_errors(sc.shape_body, truth_px, rig.left, standoff_m)
     last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
-    truth = _widths(sc.shape_body.mean(axis=0))
-    rel = _widths(last.shape_body) / truth - 1.0 if last is not None else np.full(3, np.nan)
+    truth = _dimensions(sc.shape_body.mean(axis=0))
+    rel = _dimensions(last.shape_body) / truth - 1.0 if last is not None else np.full(len(truth), np.nan)
     data_shape = data_only_shape(rig, sc.left[after], sc.right[after], sc.body2cam[after])
     bound = float("inf")
     if np.isfinite(data_shape).all():  # the one shape against every frame, as the floor's mean shape is
         bound = float(np.median(rigid_floor_errors(data_shape[None], truth_px, rig.left, standoff_m)[after]))
     return MocapRow(Path(path).stem, pose, sigma, tuple(summarize(runs[m]) for m in METHODS),
                     float(np.median(floor[after])),
-                    dict(zip(("shoulder_width", "hip_width", "torso_length"), rel.tolist(), strict=True)),
+                    dict(zip(SHAPE_DIMENSIONS, rel.tolist(), strict=True)),
                     bound, unavailable_s(runs["tracker"]),
                     {k: int(runs["tracker"].counters.get(k, 0)) for k in TRACK_EVENTS})  # fmt: skip
+
+
+def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
+    """Issue 11's counts per noise level of ``rows``: runs whose tracker is within the factor
+    (1.5 at 2 px and below, else 2) of the rigid floor, whose data-only shape is, whose tracker
+    is within it of max(floor, data); runs where the per-frame method's error is 10 or more times
+    the tracker's (and the median of that ratio); runs whose learned :data:`SCORED_DIMENSIONS`
+    are all within 5 % (2 px and below) or 10 % of the take's; runs with the tracker available
+    99 % of the time or more. A NaN (no estimate, no shape) counts as not within."""
+    out = []
+    for sigma in sorted({r.sigma_px for r in rows}):
+        mine = [r for r in rows if r.sigma_px == sigma]
+        factor, tol = (1.5, 0.05) if sigma <= 2.0 else (2.0, 0.10)
+        trk = np.array([r.summaries[0].err_median_px for r in mine])
+        floor = np.array([r.floor_median_px for r in mine])
+        data = np.array([r.data_bound_median_px for r in mine])
+        per_frame = np.array([next((x.err_median_px for x in r.summaries if x.method == "per-frame"), np.nan)
+                              for r in mine])  # fmt: skip
+        shape = np.array([[r.shape_rel_err.get(k, np.nan) for k in SCORED_DIMENSIONS] for r in mine])
+        out.append({
+            "sigma_px": sigma, "runs": len(mine), "factor": factor, "shape_tol": tol,
+            "within_floor": int(np.sum(trk <= factor * floor)),
+            "data_within_floor": int(np.sum(data <= factor * floor)),
+            "within_bound": int(np.sum(trk <= factor * np.fmax(floor, data))),
+            "per_frame_10x": int(np.sum(per_frame >= 10.0 * trk)),
+            "shape_within": int(np.sum(np.all(np.abs(shape) <= tol, axis=1))),
+            "available_99": int(sum(r.summaries[0].availability >= 0.99 for r in mine)),
+            "median_trk_over_floor": float(np.median(trk / floor)),
+            "median_per_frame_over_trk": float(np.median(per_frame / trk)),
+        })  # fmt: skip
+    return out
 
 
 def bench_mocap(rig: StereoRig, takes, poses=("upright_facing", "upright_away", "inverted_facing", "side_on",

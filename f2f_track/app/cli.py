@@ -383,7 +383,7 @@ def _bench(args) -> None:
 
 
 def _bench_mocap(args, rig) -> None:
-    from f2f_track.app.bench import bench_mocap
+    from f2f_track.app.bench import bench_mocap, mocap_verdicts
     from f2f_track.io.bvh import read_bvh
 
     for path in args.bvh:  # a bad take fails before the table starts
@@ -393,12 +393,12 @@ def _bench_mocap(args, rig) -> None:
           f"seed {args.seed}, {args.duration_s:g} s per run; 4% outliers, 2% swaps, 3% dropouts, "
           "self-occlusion")  # fmt: skip
     print("summed setpoint error (px) against the instantaneous truth, median after the first second; floor: the")
-    print("take's rigid floor (its mean body-frame shape); shape: the tracker's learned shoulder / hip width and torso")
-    print("length against the take's mean, relative error; data: what the data alone allow (a prior-free shape with")
-    print("the true body frame known), trk/bound: the tracker against max(floor, data)")
+    print("take's rigid floor (its mean body-frame shape); shape: the tracker's learned shoulder / hip width, torso")
+    print("length and neck-to-nose-bridge distance against the take's mean, relative error; data: what the data alone")
+    print("allow (a prior-free shape with the true body frame known), trk/bound: the tracker against max(floor, data)")
     print(f"{'take':34} {'pose':16} {'sigma':>5} {'tracker':>8} {'floor':>7} {'trk/floor':>9} {'data':>7} "
           f"{'trk/bound':>9} {'per-frame':>10} {'pf/trk':>7} {'kalman':>8} {'avail':>7} {'shoulders':>9} {'hips':>6} "
-          f"{'torso':>6}")  # fmt: skip
+          f"{'torso':>6} {'head':>6}")  # fmt: skip
     n = len(args.bvh) * len(args.poses) * len(args.sigma_px)
     bar = _Progress(unit="runs")
     rows = bench_mocap(rig, args.bvh, args.poses, args.sigma_px, args.seed, args.standoff_m, args.duration_s,
@@ -412,20 +412,19 @@ def _bench_mocap(args, rig) -> None:
               f"{t.err_median_px / r.floor_median_px:9.2f} {r.data_bound_median_px:7.1f} "
               f"{t.err_median_px / bound:9.2f} {pf.err_median_px:10.1f} "
               f"{pf.err_median_px / t.err_median_px:7.1f} {k.err_median_px:8.1f} {t.availability:7.1%} "
-              f"{e['shoulder_width']:+9.1%} {e['hip_width']:+6.1%} {e['torso_length']:+6.1%}")  # fmt: skip
-    for sigma in args.sigma_px:  # issue 11's figure (1.5x the floor at 2 px, 2x at 10 px) and its bound
-        mine = [r for r in rows if r.sigma_px == sigma]
-        limit = 1.5 if sigma <= 2.0 else 2.0
-        trk = [r.summaries[0].err_median_px for r in mine]
-        floor = [r.floor_median_px for r in mine]
-        bound = [max(r.floor_median_px, r.data_bound_median_px) for r in mine]
-        data_ok = sum(r.data_bound_median_px <= limit * r.floor_median_px for r in mine)
-        on_floor = sum(t <= limit * f for t, f in zip(trk, floor, strict=True))
-        on_bound = sum(t <= limit * b for t, b in zip(trk, bound, strict=True))
-        print(f"{sigma:g} px: tracker within {limit}x of the floor in {on_floor} of {len(mine)}; the data alone in "
-              f"{data_ok}; the tracker within {limit}x of max(floor, data) in {on_bound}")  # fmt: skip
+              f"{e['shoulder_width']:+9.1%} {e['hip_width']:+6.1%} {e['torso_length']:+6.1%} "
+              f"{e['neck_to_nose_bridge']:+6.1%}")  # fmt: skip
+    verdicts = mocap_verdicts(rows)
+    for v in verdicts:  # issue 11's figures (1.5x the floor at 2 px, 2x at 10 px, ...) and the bound
+        print(f"{v['sigma_px']:g} px: tracker within {v['factor']}x of the floor in {v['within_floor']} of "
+              f"{v['runs']} (median ratio {v['median_trk_over_floor']:.2f}); the data alone in "
+              f"{v['data_within_floor']}; the tracker within {v['factor']}x of max(floor, data) in "
+              f"{v['within_bound']}; per-frame >= 10x the tracker in {v['per_frame_10x']} (median ratio "
+              f"{v['median_per_frame_over_trk']:.1f}); shoulders, hips and "
+              f"torso within {v['shape_tol']:.0%} in {v['shape_within']}; available >= 99% in "
+              f"{v['available_99']}")  # fmt: skip
     _print_unavailable(rows)
-    _write_rows_json(args.json, rows)
+    _write_rows_json(args.json, rows, verdicts=verdicts)
 
 
 def _print_unavailable(rows, below: float = 0.99) -> None:
@@ -441,9 +440,10 @@ def _print_unavailable(rows, below: float = 0.99) -> None:
               f"{e.get('mirror_flips', 0)}/{e.get('mirror_flips_refused', 0)} flips")  # fmt: skip
 
 
-def _write_rows_json(path, rows) -> None:
+def _write_rows_json(path, rows, **extra) -> None:
     """A bench's rows as ``{"rows": [...], "timing": [...]}``: the results without any wall-clock
-    figure (the same for a serial and a parallel run), and the timings apart, row by row."""
+    figure (the same for a serial and a parallel run), and the timings apart, row by row;
+    ``extra``: more top-level entries (JSON-ready), e.g. a bench's verdicts."""
     if path is None:
         return
     from dataclasses import fields, is_dataclass
@@ -463,7 +463,7 @@ def _write_rows_json(path, rows) -> None:
 
     timing = [[{"method": s.method, **{k: plain(getattr(s, k)) for k in TIMING_FIELDS if hasattr(s, k)}}
                for s in getattr(r, "summaries", ())] for r in rows]  # fmt: skip
-    atomic_text(path, json.dumps({"rows": [plain(r) for r in rows], "timing": timing}, indent=1))
+    atomic_text(path, json.dumps({"rows": [plain(r) for r in rows], "timing": timing, **plain(extra)}, indent=1))
     print(f"wrote {path}")
 
 
