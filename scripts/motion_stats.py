@@ -10,7 +10,10 @@ of the project's own scenarios, from the ground truth alone:
 - ``nose_1s``: the nose bridge's motion relative to the neck in the body frame over one second,
   per axis, divided by sqrt(1 s) (``head_drift_m_per_sqrt_s``'s units);
 - ``torso_2s``: the same for the five torso keypoints over two seconds (a shape epoch;
-  ``torso_drift_m_per_sqrt_s``), their mean; ``torso_std``: their spread about their mean.
+  ``torso_drift_m_per_sqrt_s``), their mean; ``torso_std``: their spread about their mean;
+- ``head_m`` and ``head_std``: the distance from the neck to the nose bridge, its mean and its
+  spread over the take (a rigid head keeps it however the head turns); ``nose_std``: the nose
+  bridge's spread about its mean in the body frame, per axis, their mean.
 
     python scripts/motion_stats.py [BVH ...] [--rig calib/paper_640x480.yaml]
 """
@@ -56,6 +59,9 @@ def stats(scenario) -> dict[str, float]:
         "nose_1s": drift(S[:, NOSE_BRIDGE] - S[:, NECK], t, 1.0),
         "torso_2s": float(np.mean([drift(S[:, k], t, 2.0) for k in range(1, N_KEYPOINTS)])),
         "torso_std": float(S[:, 1:].std(axis=0).mean()),
+        "head_m": float(np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1).mean()),
+        "head_std": float(np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1).std()),
+        "nose_std": float(S[:, NOSE_BRIDGE].std(axis=0).mean()),
     }
 
 
@@ -70,10 +76,12 @@ def main(argv=None) -> None:
     rows = [(p.stem, stats(mocap_scenario(take_keypoints(read_bvh(p)), rig, "upright_facing", detector, 1,
                                           args.duration_s))) for p in args.bvh]  # fmt: skip
     rows += [(f"scenario {name}", stats(make_scenario(name, rig, detector, seed=1))) for name in SCENARIOS]
-    print(f"{'':32s} {'q_rot':>11s} {'nose_1s':>8s} {'torso_2s':>9s} {'torso_std':>9s}")
-    print(f"{'':32s} {'rad/s2/rtHz':>11s} {'m/rt(s)':>8s} {'m/rt(s)':>9s} {'m':>9s}")
+    print(f"{'':32s} {'q_rot':>11s} {'nose_1s':>8s} {'torso_2s':>9s} {'torso_std':>9s} {'head_m':>7s} "
+          f"{'head_std':>8s} {'nose_std':>8s}")  # fmt: skip
+    print(f"{'':32s} {'rad/s2/rtHz':>11s} {'m/rt(s)':>8s} {'m/rt(s)':>9s} {'m':>9s} {'m':>7s} {'m':>8s} {'m':>8s}")
     for name, s in rows:
-        print(f"{name[:32]:32s} {s['q_rot']:11.2f} {s['nose_1s']:8.3f} {s['torso_2s']:9.3f} {s['torso_std']:9.3f}")
+        print(f"{name[:32]:32s} {s['q_rot']:11.2f} {s['nose_1s']:8.3f} {s['torso_2s']:9.3f} {s['torso_std']:9.3f} "
+              f"{s['head_m']:7.3f} {s['head_std']:8.4f} {s['nose_std']:8.3f}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -43,3 +43,27 @@ def test_drift_of_a_random_walk_is_its_diffusion():
     P = np.cumsum(rng.normal(0.0, 0.02 / np.sqrt(15.0), (t.size, 3)), axis=0)  # 0.02 m/sqrt(s) per axis
     assert abs(motion_stats.drift(P, t, 1.0) / 0.02 - 1.0) < 0.1
     assert motion_stats.drift(np.zeros((100, 3)), t[:100], 1.0) == 0.0
+
+
+def test_a_head_that_turns_about_the_neck_keeps_its_length_and_a_stretching_one_does_not():
+    from types import SimpleNamespace
+
+    from f2f_track.anthropometry import mean_shape
+
+    base = mean_shape()
+    t = np.arange(300) / 15.0
+    turning, stretching = [], []
+    for tt in t:
+        R = so3_exp(np.array([0.4 * np.sin(tt), 0.0, 0.0]))  # the head nods
+        S = base.copy()
+        S[0] = base[1] + R @ (base[0] - base[1])
+        turning.append(S)
+        S = base.copy()
+        S[0] = base[1] + (1.0 + 0.1 * np.sin(tt)) * (base[0] - base[1])  # 10 % longer and shorter
+        stretching.append(S)
+    T = np.tile(np.eye(4), (t.size, 1, 1))
+    length = np.linalg.norm(base[0] - base[1])
+    turn = motion_stats.stats(SimpleNamespace(shape_body=np.array(turning), body2cam=T, t_s=t))
+    stretch = motion_stats.stats(SimpleNamespace(shape_body=np.array(stretching), body2cam=T, t_s=t))
+    assert abs(turn["head_m"] - length) < 1e-9 and turn["head_std"] < 1e-9 and turn["nose_std"] > 0.01
+    assert stretch["head_std"] > 0.05 * length
