@@ -104,3 +104,21 @@ def test_the_mocap_verdicts_count_each_figure_of_the_issue():
     assert two["median_trk_over_floor"] == pytest.approx(1.6)
     assert two["median_per_frame_over_trk"] == pytest.approx(8.0)  # of 160 / 15, 100 / 16, 400 / 50
     assert (ten["within_floor"], ten["within_bound"], ten["per_frame_10x"], ten["shape_within"]) == (1, 1, 0, 1)
+
+
+def test_a_turning_head_is_scored_against_its_own_length_not_its_mean_shapes():
+    from f2f_track.app.bench import take_dimensions
+    from f2f_track.se3 import so3_exp
+
+    base = mean_shape()
+    frames = []
+    for a in np.linspace(-0.6, 0.6, 41):  # the head nods about the neck
+        S = base.copy()
+        S[0] = base[1] + so3_exp(np.array([a, 0.0, 0.0])) @ (base[0] - base[1])
+        frames.append(S)
+    frames = np.array(frames)
+    got = take_dimensions(frames)
+    length = np.linalg.norm(base[0] - base[1])
+    assert got[3] == pytest.approx(length)
+    assert np.linalg.norm(frames.mean(axis=0)[0] - base[1]) < 0.97 * length  # what the mean shape would give
+    np.testing.assert_allclose(got[:3], take_dimensions(base[None])[:3])

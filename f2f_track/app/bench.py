@@ -384,7 +384,9 @@ class MocapRow:
     """One motion-capture take in one pose at one noise level: every method's summary (against
     the instantaneous true setpoint), the take's rigid floor (median over the frames after the
     first second) and the tracker's learned shape against the take's mean shape (relative errors
-    of shoulder width, hip width and torso length, at the last estimate).
+    of shoulder width, hip width and torso length, at the last estimate; and of the
+    neck-to-nose-bridge distance against its mean over the frames: the head turns about the
+    neck, so its mean shape's nose is nearer the neck than the nose ever is).
 
     ``data_bound_median_px``: what the data alone allow, the setpoint error of a prior-free shape
     estimated with the true body frame known in every frame (:func:`data_only_shape`), median
@@ -436,6 +438,17 @@ def _dimensions(S: np.ndarray) -> np.ndarray:
                      np.linalg.norm(S[0] - S[1])])  # fmt: skip
 
 
+def take_dimensions(shape_body) -> np.ndarray:
+    """A take's :data:`SHAPE_DIMENSIONS` (4,), metres, from its body-frame keypoints (N, 6, 3):
+    the widths and torso length of its mean shape, and the mean of each frame's
+    neck-to-nose-bridge distance (a head turns about the neck: the mean shape's nose, an average
+    of points on a sphere, lies nearer the neck than the nose ever does)."""
+    S = np.asarray(shape_body, dtype=np.float64)
+    out = _dimensions(S.mean(axis=0))
+    out[3] = float(np.linalg.norm(S[:, 0] - S[:, 1], axis=1).mean())
+    return out
+
+
 def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, standoff_m: float = 2.0,
               duration_s: float = 30.0) -> MocapRow:  # fmt: skip
     """One cell of :func:`bench_mocap`: take ``path`` in ``pose`` at noise ``sigma``."""
@@ -452,7 +465,7 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     truth_px = sc.true_setpoint_px(standoff_m)
     floor = rigid_floor_errors(sc.shape_body, truth_px, rig.left, standoff_m)
     last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
-    truth = _dimensions(sc.shape_body.mean(axis=0))
+    truth = take_dimensions(sc.shape_body)
     rel = _dimensions(last.shape_body) / truth - 1.0 if last is not None else np.full(len(truth), np.nan)
     data_shape = data_only_shape(rig, sc.left[after], sc.right[after], sc.body2cam[after])
     bound = float("inf")
