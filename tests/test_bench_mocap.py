@@ -76,16 +76,20 @@ def test_the_mocap_report_names_why_a_run_was_unavailable(capsys):
     assert "take_b" not in out
 
 
-def _row(sigma, trk, floor, data, per_frame, shape, availability=1.0):
+def _row(sigma, trk, floor, data, per_frame, shape, availability=1.0, median=None, data_shape=None):
     from f2f_track.app.bench import MocapRow
     from f2f_track.app.evaluation import Summary
 
     def summary(method, err):
         return Summary(method, 100, availability if method == "tracker" else 1.0, err, 0.0, err, 0.0, 0.0, 0.0, 0.0)
 
-    dims = dict(zip(("shoulder_width", "hip_width", "torso_length", "neck_to_nose_bridge"), shape, strict=True))
+    def dims(values):
+        return {} if values is None else dict(zip(("shoulder_width", "hip_width", "torso_length",
+                                                   "neck_to_nose_bridge"), values, strict=True))  # fmt: skip
+
     return MocapRow("take", "upright_facing", sigma, (summary("tracker", trk), summary("kalman", 99.0),
-                                                      summary("per-frame", per_frame)), floor, dims, data)  # fmt: skip
+                                                      summary("per-frame", per_frame)), floor, dims(shape), data,
+                    shape_median_rel_err=dims(median), data_shape_rel_err=dims(data_shape))  # fmt: skip
 
 
 def test_the_mocap_verdicts_count_each_figure_of_the_issue():
@@ -122,3 +126,19 @@ def test_a_turning_head_is_scored_against_its_own_length_not_its_mean_shapes():
     assert got[3] == pytest.approx(length)
     assert np.linalg.norm(frames.mean(axis=0)[0] - base[1]) < 0.97 * length  # what the mean shape would give
     np.testing.assert_allclose(got[:3], take_dimensions(base[None])[:3])
+
+
+def test_the_learned_shape_is_also_scored_as_its_median_where_the_data_show_it():
+    from f2f_track.app.bench import mocap_verdicts
+
+    rows = [  # last estimate off by articulation, the median right; the data right on all three
+        _row(2.0, 1.0, 1.0, 1.0, 9.0, (0.08, 0.0, 0.0, 0.0), median=(0.01, 0.0, 0.0, 0.0), data_shape=(0.0,) * 4),
+        # hips a depth (side-on): the data miss them, and so does the median; the rest within
+        _row(2.0, 1.0, 1.0, 1.0, 9.0, (0.0, 0.3, 0.0, 0.0), median=(0.02, 0.3, 0.0, 0.0),
+             data_shape=(0.0, 0.6, 0.0, 0.0)),
+        # the data right, the median not: a miss everywhere
+        _row(2.0, 1.0, 1.0, 1.0, 9.0, (0.0, 0.0, 0.0, 0.0), median=(0.0, 0.0, 0.07, 0.0), data_shape=(0.0,) * 4),
+    ]  # fmt: skip
+    (v,) = mocap_verdicts(rows)
+    assert (v["shape_within"], v["shape_median_within"]) == (1, 1)
+    assert (v["data_shape_within"], v["shape_median_within_shown"]) == (2, 2)

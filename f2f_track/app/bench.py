@@ -393,6 +393,11 @@ class MocapRow:
     after the first second; where it is far above the floor, no estimator reaches the floor
     without a prior deciding what the data do not show (a hidden side, a depth).
 
+    ``shape_median_rel_err``: the same relative errors of the median over the tracker's
+    estimates after the first second (one frame's shape follows the articulation; the median is
+    the shape the track learned); ``data_shape_rel_err``: of the data-only shape, where the data
+    alone get each dimension right.
+
     ``unavailable_s`` and ``events``: why the tracker's availability is what it is, the seconds
     after the first in each unavailable status and its counts of :data:`TRACK_EVENTS` (every
     initialisation, the first included; a flip re-initialises, so its frames are
@@ -407,6 +412,8 @@ class MocapRow:
     data_bound_median_px: float = float("nan")
     unavailable_s: dict = field(default_factory=dict)  # the tracker's, :func:`f2f_track.app.evaluation.unavailable_s`
     events: dict = field(default_factory=dict)  # the tracker's initialisations, losses and mirror flips (TRACK_EVENTS)
+    shape_median_rel_err: dict = field(default_factory=dict)  # as shape_rel_err, each dimension's median after 1 s
+    data_shape_rel_err: dict = field(default_factory=dict)  # as shape_rel_err, of the data-only shape
 
 
 def data_only_shape(rig: StereoRig, left, right, body2cam) -> np.ndarray:
@@ -467,7 +474,11 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
     last = next((e for e in reversed(runs["tracker"].estimates) if e is not None), None)
     truth = take_dimensions(sc.shape_body)
     rel = _dimensions(last.shape_body) / truth - 1.0 if last is not None else np.full(len(truth), np.nan)
+    settled = [e.shape_body for e, a in zip(runs["tracker"].estimates, after, strict=True) if a and e is not None]
+    rel_median = (np.median([_dimensions(S) for S in settled], axis=0) / truth - 1.0 if settled
+                  else np.full(len(truth), np.nan))  # fmt: skip
     data_shape = data_only_shape(rig, sc.left[after], sc.right[after], sc.body2cam[after])
+    rel_data = _dimensions(data_shape) / truth - 1.0  # NaN where a keypoint was never triangulated
     bound = float("inf")
     if np.isfinite(data_shape).all():  # the one shape against every frame, as the floor's mean shape is
         bound = float(np.median(rigid_floor_errors(data_shape[None], truth_px, rig.left, standoff_m)[after]))
@@ -475,7 +486,9 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
                     float(np.median(floor[after])),
                     dict(zip(SHAPE_DIMENSIONS, rel.tolist(), strict=True)),
                     bound, unavailable_s(runs["tracker"]),
-                    {k: int(runs["tracker"].counters.get(k, 0)) for k in TRACK_EVENTS})  # fmt: skip
+                    {k: int(runs["tracker"].counters.get(k, 0)) for k in TRACK_EVENTS},
+                    dict(zip(SHAPE_DIMENSIONS, rel_median.tolist(), strict=True)),
+                    dict(zip(SHAPE_DIMENSIONS, rel_data.tolist(), strict=True)))  # fmt: skip
 
 
 def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
@@ -483,7 +496,9 @@ def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
     (1.5 at 2 px and below, else 2) of the rigid floor, whose data-only shape is, whose tracker
     is within it of max(floor, data); runs where the per-frame method's error is 10 or more times
     the tracker's (and the median of that ratio); runs whose learned :data:`SCORED_DIMENSIONS`
-    are all within 5 % (2 px and below) or 10 % of the take's; runs with the tracker available
+    are all within 5 % (2 px and below) or 10 % of the take's, at the last estimate and as the
+    median over the run; runs whose data-only shape has them all within; runs whose median is
+    within on every dimension the data-only shape gets within; runs with the tracker available
     99 % of the time or more. A NaN (no estimate, no shape) counts as not within."""
     out = []
     for sigma in sorted({r.sigma_px for r in rows}):
@@ -494,7 +509,10 @@ def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
         data = np.array([r.data_bound_median_px for r in mine])
         per_frame = np.array([next((x.err_median_px for x in r.summaries if x.method == "per-frame"), np.nan)
                               for r in mine])  # fmt: skip
-        shape = np.array([[r.shape_rel_err.get(k, np.nan) for k in SCORED_DIMENSIONS] for r in mine])
+        shape, median, data_shape = (np.array([[getattr(r, name).get(k, np.nan) for k in SCORED_DIMENSIONS]
+                                               for r in mine]).reshape(len(mine), len(SCORED_DIMENSIONS))
+                                     for name in ("shape_rel_err", "shape_median_rel_err", "data_shape_rel_err"))
+        shown = np.abs(data_shape) <= tol  # the dimensions the data alone get right
         out.append({
             "sigma_px": sigma, "runs": len(mine), "factor": factor, "shape_tol": tol,
             "within_floor": int(np.sum(trk <= factor * floor)),
@@ -502,6 +520,9 @@ def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
             "within_bound": int(np.sum(trk <= factor * np.fmax(floor, data))),
             "per_frame_10x": int(np.sum(per_frame >= 10.0 * trk)),
             "shape_within": int(np.sum(np.all(np.abs(shape) <= tol, axis=1))),
+            "shape_median_within": int(np.sum(np.all(np.abs(median) <= tol, axis=1))),
+            "data_shape_within": int(np.sum(np.all(shown, axis=1))),
+            "shape_median_within_shown": int(np.sum(np.all((np.abs(median) <= tol) | ~shown, axis=1))),
             "available_99": int(sum(r.summaries[0].availability >= 0.99 for r in mine)),
             "median_trk_over_floor": float(np.median(trk / floor)),
             "median_per_frame_over_trk": float(np.median(per_frame / trk)),

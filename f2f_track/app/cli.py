@@ -421,8 +421,9 @@ def _bench_mocap(args, rig) -> None:
               f"{v['data_within_floor']}; the tracker within {v['factor']}x of max(floor, data) in "
               f"{v['within_bound']}; per-frame >= 10x the tracker in {v['per_frame_10x']} (median ratio "
               f"{v['median_per_frame_over_trk']:.1f}); shoulders, hips and "
-              f"torso within {v['shape_tol']:.0%} in {v['shape_within']}; available >= 99% in "
-              f"{v['available_99']}")  # fmt: skip
+              f"torso within {v['shape_tol']:.0%} in {v['shape_within']} (the median over the run in "
+              f"{v['shape_median_within']}; the data alone in {v['data_shape_within']}; the median where the data "
+              f"are in {v['shape_median_within_shown']}); available >= 99% in {v['available_99']}")  # fmt: skip
     _print_unavailable(rows)
     _write_rows_json(args.json, rows, verdicts=verdicts)
 
