@@ -54,13 +54,14 @@ def drift(points: np.ndarray, t_s: np.ndarray, lag_s: float) -> float:
 def stats(scenario) -> dict[str, float]:
     S = np.asarray(scenario.shape_body)  # (N, 6, 3): each frame's keypoints in its body frame
     t = scenario.t_s
+    head = np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1)
     return {
         "q_rot": rot_accel_density(scenario.body2cam, t),
         "nose_1s": drift(S[:, NOSE_BRIDGE] - S[:, NECK], t, 1.0),
         "torso_2s": float(np.mean([drift(S[:, k], t, 2.0) for k in range(1, N_KEYPOINTS)])),
         "torso_std": float(S[:, 1:].std(axis=0).mean()),
-        "head_m": float(np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1).mean()),
-        "head_std": float(np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1).std()),
+        "head_m": float(head.mean()),
+        "head_std": float(head.std()),
         "nose_std": float(S[:, NOSE_BRIDGE].std(axis=0).mean()),
     }
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from f2f_track.app.parallel import SERIAL, run_tasks
 from f2f_track.graph import keys, noise
+from f2f_track.keypoints import NECK, NOSE_BRIDGE
 from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
@@ -442,7 +443,7 @@ def _dimensions(S: np.ndarray) -> np.ndarray:
     from f2f_track.anthropometry import torso_length
 
     return np.array([np.linalg.norm(S[2] - S[3]), np.linalg.norm(S[4] - S[5]), torso_length(S),
-                     np.linalg.norm(S[0] - S[1])])  # fmt: skip
+                     np.linalg.norm(S[NOSE_BRIDGE] - S[NECK])])  # fmt: skip
 
 
 def take_dimensions(shape_body) -> np.ndarray:
@@ -452,7 +453,7 @@ def take_dimensions(shape_body) -> np.ndarray:
     of points on a sphere, lies nearer the neck than the nose ever does)."""
     S = np.asarray(shape_body, dtype=np.float64)
     out = _dimensions(S.mean(axis=0))
-    out[3] = float(np.linalg.norm(S[:, 0] - S[:, 1], axis=1).mean())
+    out[3] = float(np.linalg.norm(S[:, NOSE_BRIDGE] - S[:, NECK], axis=1).mean())
     return out
 
 
@@ -491,6 +492,12 @@ def mocap_row(rig: StereoRig, path, pose: str, sigma: float, seed: int = 1, stan
                     dict(zip(SHAPE_DIMENSIONS, rel_data.tolist(), strict=True)))  # fmt: skip
 
 
+def _scored(rows: list[MocapRow], field_name: str) -> np.ndarray:
+    """The rows' relative errors ``field_name`` of :data:`SCORED_DIMENSIONS` (N, 3); NaN where missing."""
+    return np.array([[getattr(r, field_name).get(k, np.nan) for k in SCORED_DIMENSIONS] for r in rows],
+                    dtype=np.float64).reshape(len(rows), len(SCORED_DIMENSIONS))  # fmt: skip
+
+
 def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
     """Issue 11's counts per noise level of ``rows``: runs whose tracker is within the factor
     (1.5 at 2 px and below, else 2) of the rigid floor, whose data-only shape is, whose tracker
@@ -509,9 +516,8 @@ def mocap_verdicts(rows: list[MocapRow]) -> list[dict]:
         data = np.array([r.data_bound_median_px for r in mine])
         per_frame = np.array([next((x.err_median_px for x in r.summaries if x.method == "per-frame"), np.nan)
                               for r in mine])  # fmt: skip
-        shape, median, data_shape = (np.array([[getattr(r, name).get(k, np.nan) for k in SCORED_DIMENSIONS]
-                                               for r in mine]).reshape(len(mine), len(SCORED_DIMENSIONS))
-                                     for name in ("shape_rel_err", "shape_median_rel_err", "data_shape_rel_err"))
+        shape, median, data_shape = (_scored(mine, name) for name in ("shape_rel_err", "shape_median_rel_err",
+                                                                        "data_shape_rel_err"))  # fmt: skip
         shown = np.abs(data_shape) <= tol  # the dimensions the data alone get right
         out.append({
             "sigma_px": sigma, "runs": len(mine), "factor": factor, "shape_tol": tol,
