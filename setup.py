@@ -1,6 +1,6 @@
 """Build step beyond pyproject.toml: the wheel carries the default models, the example rigs and
 the demo's logs (the repository's models/, calib/, examples/data/) as package data under
-f2f_track/_shipped/, so that an installed f2f-track needs no checkout (f2f_track/shipped.py)."""
+f2f_track/_shipped/, so that an installed f2f-track needs no checkout (f2f_track/io/shipped.py)."""
 
 import shutil
 from pathlib import Path
@@ -8,7 +8,7 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command.build_py import build_py
 
-SHIPPED = {"models": "models", "calib": "calib", "examples": "examples/data"}  # as f2f_track.shipped
+SHIPPED = {"models": "models", "calib": "calib", "examples": "examples/data"}  # as f2f_track.io.shipped
 SUFFIXES = (".onnx", ".yaml", ".json", ".jsonl", ".md", ".mediapipe", ".csv", ".txt")
 
 

@@ -3,7 +3,7 @@
 Conventions (frames, units, keypoint order, pixel spaces, covariance order): docs/conventions.md.
 """
 
-from f2f_track.camera import Camera
+from f2f_track.baselines.per_frame import per_frame_setpoint
 from f2f_track.errors import (
     CalibrationError,
     DetectorError,
@@ -14,12 +14,12 @@ from f2f_track.errors import (
     OutputError,
 )
 from f2f_track.estimate import COVARIANCE_ORDER, STATUSES, Estimate
+from f2f_track.geometry.camera import Camera
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.stereo import PointStatus, StereoPoints, triangulate
 from f2f_track.ibvs import IBVSCommand, ibvs_command, ibvs_twist, interaction_matrix
 from f2f_track.io import load_rig, save_rig
 from f2f_track.keypoints import COCO17_MAP, KEYPOINTS, BodypartMap
-from f2f_track.per_frame import per_frame_setpoint
-from f2f_track.rig import StereoRig
-from f2f_track.stereo import PointStatus, StereoPoints, triangulate
 from f2f_track.tracker import Tracker, TrackerConfig
 
 __version__ = "0.1.0"

@@ -18,7 +18,7 @@ from importlib import resources
 
 import numpy as np
 
-from f2f_track.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
 
 __all__ = [
     "SEGMENTS",
@@ -81,7 +81,7 @@ def segment_stats(group: str = "pooled") -> SegmentStats:
 def shape_from_segments(segments) -> np.ndarray:
     """The six keypoints (6, 3) in their own body frame, metres, from a segment vector (5,).
 
-    The result's body frame (:func:`f2f_track.body.body_frame`) is the identity.
+    The result's body frame (:func:`f2f_track.geometry.body.body_frame`) is the identity.
     """
     sw, hw, torso, head, rise = np.asarray(segments, dtype=np.float64)
     # anatomical frame: x to the diver's right, y down, z out of the chest; origin at the neck base

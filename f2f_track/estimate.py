@@ -48,7 +48,7 @@ class Estimate:
         What the method noticed in this frame, e.g. ``"swap:left:shoulders"`` (a left/right label
         swap in the left view, corrected) or ``"outlier:right:neck"`` (a detection rejected).
     orientation_ambiguous : bool
-        The data do not yet tell the estimated turn from its mirror (:mod:`f2f_track.mirror`):
+        The data do not yet tell the estimated turn from its mirror (:mod:`f2f_track.tracker.mirror`):
         a controller should not turn toward the face-to-face pose yet (``Tracker.ibvs`` holds
         the turn and only approaches and centres).
     """

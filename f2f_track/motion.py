@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.se3 import exp_twist, log_twist, pose_adjoint, to_gtsam_order
+from f2f_track.geometry.se3 import exp_twist, log_twist, pose_adjoint, to_gtsam_order
 
 __all__ = ["CameraMotion", "MotionLimits", "check_camera_motion", "MotionAccumulator", "relative_error_motion",
            "commanded_camera_motion"]

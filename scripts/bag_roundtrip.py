@@ -26,8 +26,8 @@ from f2f_track.app.cli import main as cli
 from f2f_track.detect import RENDER_MODEL
 from f2f_track.io import load_rig
 from f2f_track.io.log import read_log
+from f2f_track.io.shipped import shipped
 from f2f_track.ros.bag import read_bag_messages, write_stereo_bag
-from f2f_track.shipped import shipped
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.sim.scenes import scenario_frames

@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.body import invert_transform
+from f2f_track.geometry.body import invert_transform
+from f2f_track.geometry.se3 import log_twist
 from f2f_track.io import load_rig
 from f2f_track.io.bvh import read_bvh
 from f2f_track.keypoints import N_KEYPOINTS, NECK, NOSE_BRIDGE
-from f2f_track.se3 import log_twist
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.mocap import mocap_scenario, take_keypoints
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario

@@ -30,7 +30,7 @@ import torch
 import yaml
 from torch import nn
 
-from f2f_track.detect import KeypointDetector, card_path
+from f2f_track.detect import card_path, load_detector
 from f2f_track.io import load_rig
 from f2f_track.keypoints import KEYPOINTS, LEFT_HIP, LEFT_SHOULDER, RIGHT_HIP, RIGHT_SHOULDER
 from f2f_track.sim.scenes import random_scene, render_scene
@@ -138,7 +138,7 @@ def export(model, out: Path, metrics: dict) -> Path:
 def evaluate(onnx_path: Path, n_pairs: int, seed: int) -> dict:
     """Held-out renders at full 640x480 through the detector as users run it."""
     rig = load_rig(RIG)
-    det = KeypointDetector.load(onnx_path)
+    det = load_detector(onnx_path)
     rng = np.random.default_rng(seed)
     errs, lik_hidden, lik_visible = [], [], []
     t_det = []

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import SEGMENTS, citation, mean_shape, segment_stats, shape_from_segments
-from f2f_track.body import body_frame
+from f2f_track.geometry.body import body_frame
 
 from .conftest import REPO
 

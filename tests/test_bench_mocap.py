@@ -5,7 +5,7 @@ import pytest
 
 from f2f_track.anthropometry import mean_shape
 from f2f_track.app.bench import data_only_shape
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 
@@ -112,7 +112,7 @@ def test_the_mocap_verdicts_count_each_figure_of_the_issue():
 
 def test_a_turning_head_is_scored_against_its_own_length_not_its_mean_shapes():
     from f2f_track.app.bench import take_dimensions
-    from f2f_track.se3 import so3_exp
+    from f2f_track.geometry.se3 import so3_exp
 
     base = mean_shape()
     frames = []

@@ -9,7 +9,8 @@ import cv2
 import numpy as np
 import pytest
 
-from f2f_track.blazepose import (
+from f2f_track.detect import MODELS_DIR, RENDER_MODEL, load_detector
+from f2f_track.detect.blazepose import (
     DETECTOR_SIZE,
     LANDMARK_SIZE,
     N_ANCHORS,
@@ -19,7 +20,6 @@ from f2f_track.blazepose import (
     roi_from_points,
     ssd_anchors,
 )
-from f2f_track.detect import MODELS_DIR, RENDER_MODEL, KeypointDetector
 from f2f_track.errors import DetectorError
 
 BLAZEPOSE = MODELS_DIR / "blazepose_full.card.yaml"
@@ -27,7 +27,7 @@ BLAZEPOSE = MODELS_DIR / "blazepose_full.card.yaml"
 
 @pytest.fixture(scope="module")
 def blazepose() -> BlazePoseDetector:
-    return KeypointDetector.load(BLAZEPOSE)
+    return load_detector(BLAZEPOSE)
 
 
 def test_the_anchors_are_mediapipes_layout():
@@ -77,10 +77,10 @@ def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
         shutil.copy(f, tmp_path / f.name)
     shutil.copy(tmp_path / "blazepose_detector.onnx", tmp_path / "blazepose_landmarks_full.onnx")
     with pytest.raises(DetectorError, match="sha256 .* not the card's"):
-        KeypointDetector.load(tmp_path / BLAZEPOSE.name)
+        load_detector(tmp_path / BLAZEPOSE.name)
     (tmp_path / "blazepose_landmarks_full.onnx").unlink()
     with pytest.raises(DetectorError, match="blazepose_landmarks_full.onnx is missing"):
-        KeypointDetector.load(tmp_path / BLAZEPOSE.name)
+        load_detector(tmp_path / BLAZEPOSE.name)
 
 
 def test_a_malformed_card_names_its_field(tmp_path):
@@ -92,7 +92,7 @@ def test_a_malformed_card_names_its_field(tmp_path):
         card = tmp_path / "m.card.yaml"
         card.write_text(text.replace(old, new))
         with pytest.raises(DetectorError, match=field):
-            KeypointDetector.load(card)
+            load_detector(card)
 
 
 def test_images_too_small_for_the_roi_are_refused(blazepose):
@@ -112,7 +112,7 @@ def test_blazepose_beats_the_render_model_on_real_photos(blazepose, people_dev):
 
     people = people_dev
     mine = score(detect_people(blazepose, people), blazepose.card.pcutoff)
-    render = KeypointDetector.load(RENDER_MODEL)
+    render = load_detector(RENDER_MODEL)
     theirs = score(detect_people(render, people), render.card.pcutoff)
     assert mine.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
     assert mine.pck > 0.41 > 0.1 > theirs.pck  # 0.41: BlazePose on plain box crops, as the issue measured it

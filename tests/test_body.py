@@ -10,7 +10,7 @@ import pytest
 
 from f2f_track import KeypointError
 from f2f_track.anthropometry import mean_shape
-from f2f_track.body import (
+from f2f_track.geometry.body import (
     FACING_ROTATION,
     alignment_vector,
     anti_alignment,
@@ -21,7 +21,7 @@ from f2f_track.body import (
     kabsch,
     transform_points,
 )
-from f2f_track.setpoint import setpoint
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 
 

@@ -17,7 +17,7 @@ onnx = pytest.importorskip("onnx")
 pytest.importorskip("onnxruntime")
 from onnx import TensorProto, helper, numpy_helper  # noqa: E402
 
-from f2f_track.detect import KeypointDetector, ModelCard, card_path, decode  # noqa: E402
+from f2f_track.detect import ModelCard, card_path, decode, load_detector  # noqa: E402
 from f2f_track.errors import DetectorError  # noqa: E402
 from f2f_track.keypoints import KEYPOINTS  # noqa: E402
 
@@ -72,7 +72,7 @@ def test_pytorch_layout_with_location_refinement_both_views(tmp_path, rng):
             want[b, k] = ((cols[k] * 8 + 4 + d[0]) / 0.5, (rows[k] * 8 + 4 + d[1]) / 0.5, 0.95 - 0.1 * k)
     path = _write_model(tmp_path / "m.onnx", scores, locref)
     _card(path, locref_output="locref")
-    det = KeypointDetector.load(path)
+    det = load_detector(path)
     image = np.zeros((480, 640, 3), np.uint8)
     left, right = det.stereo(image, image)
     np.testing.assert_allclose(left, want[0], atol=1e-4)
@@ -88,7 +88,7 @@ def test_tensorflow_layout_quadratic_refinement_and_letterbox(tmp_path, rng):
         scores[0, ..., k] = np.clip(0.9 - 0.05 * ((xx - cx) ** 2 + (yy - cy) ** 2), 0, 1)
     path = _write_model(tmp_path / "tf.onnx", scores, input_shape=("B", 256, 256, 3))
     _card(path, input_size=[256, 256], input_layout="NHWC", output_layout="tensorflow")
-    kp = KeypointDetector.load(path)(np.zeros((480, 640, 3), np.uint8))
+    kp = load_detector(path)(np.zeros((480, 640, 3), np.uint8))
     want_x = (centres[:, 0] * 8 + 4) / 0.4
     want_y = (centres[:, 1] * 8 + 4 - 32) / 0.4
     np.testing.assert_allclose(kp[:, 0], want_x, atol=1e-6)  # a parabola's vertex is recovered exactly
@@ -117,7 +117,7 @@ def test_bodypart_map_and_fixed_batch(tmp_path):
     mapping = {"eye_l": "nose_bridge", "eye_r": "nose_bridge", "neck": "neck", "sh_l": "left_shoulder",
                "sh_r": "right_shoulder", "hip_l": "left_hip", "hip_r": "right_hip"}  # fmt: skip
     _card(path, bodyparts=names, mapping=mapping)
-    det = KeypointDetector.load(path)
+    det = load_detector(path)
     left, right = det.stereo(np.zeros((480, 640, 3), np.uint8), np.zeros((480, 640, 3), np.uint8))  # two calls
     np.testing.assert_array_equal(left, right)
     # nose bridge = mean of the two eyes, likelihood the lower; the fin is not a keypoint
@@ -154,27 +154,27 @@ def test_bad_cards_name_the_field(tmp_path, change, match):
         del card["stride"]
         card_path(path).write_text(yaml.safe_dump(card))
     with pytest.raises(DetectorError, match=match) as info:
-        KeypointDetector.load(path)
+        load_detector(path)
     assert "m.card.yaml" in str(info.value) or "m.onnx" in str(info.value)
 
 
 def test_model_outputs_that_do_not_match_the_card(tmp_path):
     path = _write_model(tmp_path / "m.onnx", np.zeros((1, 5, 30, 40)))  # five maps, the card lists six
     _card(path)
-    det = KeypointDetector.load(path)
+    det = load_detector(path)
     with pytest.raises(
         DetectorError, match=r"output 'scores' has shape \(1, 5, 30, 40\), the card says \(1, 6, H', W'\)"
     ):
         det(np.zeros((480, 640, 3), np.uint8))
     _card(path, output_layout="tensorflow")
     with pytest.raises(DetectorError, match="tensorflow layout"):
-        KeypointDetector.load(path)(np.zeros((480, 640, 3), np.uint8))
+        load_detector(path)(np.zeros((480, 640, 3), np.uint8))
 
 
 def test_bad_images_and_missing_files(tmp_path):
     path = _write_model(tmp_path / "m.onnx", np.zeros((2, 6, 30, 40)))
     _card(path)
-    det = KeypointDetector.load(path)
+    det = load_detector(path)
     with pytest.raises(
         DetectorError, match=r"image 0: expected an \(H, W, 3\) uint8 BGR array, got uint8 \(480, 640\)"
     ):
@@ -184,19 +184,19 @@ def test_bad_images_and_missing_files(tmp_path):
     with pytest.raises(DetectorError, match="differ in size"):
         det.stereo(np.zeros((480, 640, 3), np.uint8), np.zeros((240, 320, 3), np.uint8))
     with pytest.raises(DetectorError, match="no such model file"):
-        KeypointDetector.load(tmp_path / "none.onnx")
+        load_detector(tmp_path / "none.onnx")
     for not_a_file in ("", tmp_path):  # a blank --model, a folder
         with pytest.raises(DetectorError, match="no such model file"):
-            KeypointDetector.load(not_a_file)
+            load_detector(not_a_file)
     (tmp_path / "bare.onnx").write_bytes(path.read_bytes())
     with pytest.raises(DetectorError, match="cannot read the model card"):
-        KeypointDetector.load(tmp_path / "bare.onnx")
+        load_detector(tmp_path / "bare.onnx")
     with pytest.raises(DetectorError, match=r"image 1x2000 px shrinks to 0x240 .* too elongated"):
         det(np.zeros((2000, 1, 3), np.uint8))
     (tmp_path / "junk.onnx").write_bytes(b"not a model")
     _card(tmp_path / "junk.onnx")
     with pytest.raises(DetectorError, match="onnxruntime cannot load it"):
-        KeypointDetector.load(tmp_path / "junk.onnx")
+        load_detector(tmp_path / "junk.onnx")
 
 
 def test_card_round_trip_defaults():
@@ -222,7 +222,7 @@ def test_the_shipped_model_finds_rendered_divers(paper_rig):
     from f2f_track.sim.scenes import random_scene, render_scene
 
     model = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
-    det = KeypointDetector.load(model)
+    det = load_detector(model)
     assert "FAILS ON REAL PHOTOS" in det.card.description and "render" in det.card.description  # it says what it is
     rng = np.random.default_rng(2024)
     errors = []

@@ -10,9 +10,9 @@ import pytest
 
 from f2f_track import per_frame_setpoint
 from f2f_track.anthropometry import mean_shape
+from f2f_track.baselines.kalman import KalmanBaseline, KalmanConfig
 from f2f_track.graph import noise
-from f2f_track.kalman import KalmanBaseline, KalmanConfig
-from f2f_track.setpoint import setpoint
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.sim.frames import project_stereo
 from f2f_track.tracker.config import NoiseConfig
 from f2f_track.tracker.geometry import PixelNoise

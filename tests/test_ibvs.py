@@ -9,9 +9,9 @@ import pytest
 
 from f2f_track import per_frame_setpoint
 from f2f_track.anthropometry import mean_shape
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
 from f2f_track.ibvs import ibvs_command, ibvs_twist, interaction_matrix
-from f2f_track.setpoint import setpoint
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import canonical_body2cam
 

@@ -17,7 +17,7 @@ import yaml  # noqa: E402
 from onnx import TensorProto, helper  # noqa: E402
 
 from f2f_track.app.image_replay import track_images  # noqa: E402
-from f2f_track.detect import KeypointDetector, card_path  # noqa: E402
+from f2f_track.detect import card_path, load_detector  # noqa: E402
 from f2f_track.errors import ImageError  # noqa: E402
 from f2f_track.io.images import folder_pairs, video_pairs  # noqa: E402
 from f2f_track.io.log import read_log  # noqa: E402
@@ -45,7 +45,7 @@ def bright_spot_detector(tmp_path_factory):
             "std": [1, 1, 1], "output_layout": "pytorch", "stride": 8, "bodyparts": list(KEYPOINTS),
             "scores_output": "scores"}  # fmt: skip
     card_path(path).write_text(yaml.safe_dump(card))
-    return KeypointDetector.load(path)
+    return load_detector(path)
 
 
 def _frames():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from f2f_track.imaging import auto_white_balance, cast, gray_world
+from f2f_track.detect.imaging import auto_white_balance, cast, gray_world
 
 
 def _scene(rng) -> np.ndarray:
@@ -27,7 +27,7 @@ def test_gray_world_is_the_whole_image_scaled_in_float(rng):
     (saturated at 255: a dark channel's gain is above 1)."""
     import cv2
 
-    from f2f_track.imaging import _means
+    from f2f_track.detect.imaging import _means
 
     for shape in ((480, 640, 3), (37, 19, 3)):
         image = rng.integers(0, 256, shape, dtype=np.uint8)
@@ -39,7 +39,7 @@ def test_gray_world_is_the_whole_image_scaled_in_float(rng):
 
 
 def test_the_channel_means_are_over_every_pixel(rng):
-    from f2f_track.imaging import _means
+    from f2f_track.detect.imaging import _means
 
     image = rng.integers(0, 256, (480, 640, 3), dtype=np.uint8)
     image[::2, ::2] = 0  # a subsample would miss these and see brighter means
@@ -56,10 +56,10 @@ def test_auto_white_balance_leaves_a_photo_without_a_cast_alone(rng):
 
 
 def test_the_card_checks_its_white_balance_threshold(tmp_path):
-    from f2f_track.detect import DEFAULT_MODEL, KeypointDetector
+    from f2f_track.detect import DEFAULT_MODEL, load_detector
     from f2f_track.errors import DetectorError
 
     card = tmp_path / "m.card.yaml"
     card.write_text(DEFAULT_MODEL.read_text().replace("white_balance_above_cast: 1.4", "white_balance_above_cast: 0.5"))
     with pytest.raises(DetectorError, match="white_balance_above_cast"):
-        KeypointDetector.load(card)
+        load_detector(card)

@@ -5,9 +5,9 @@ import pytest
 
 from f2f_track import per_frame_setpoint
 from f2f_track.anthropometry import mean_shape
-from f2f_track.kalman import KalmanBaseline
+from f2f_track.baselines.kalman import KalmanBaseline
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.metrics import summed_setpoint_error_px
-from f2f_track.setpoint import setpoint
 from f2f_track.sim.frames import add_pixel_noise, project_stereo, sway_sequence
 from f2f_track.sim.poses import canonical_body2cam
 

@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import mean_shape
+from f2f_track.geometry.stereo import triangulate
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.mirror import (
+from f2f_track.sim.frames import project_stereo
+from f2f_track.sim.poses import axis_rotation, canonical_body2cam
+from f2f_track.tracker.mirror import (
     MirrorTest,
     MirrorThresholds,
     facing_deviation_rad,
@@ -18,9 +21,6 @@ from f2f_track.mirror import (
     mirror_rotation,
     template_from_shape,
 )
-from f2f_track.sim.frames import project_stereo
-from f2f_track.sim.poses import axis_rotation, canonical_body2cam
-from f2f_track.stereo import triangulate
 
 SHAPE = mean_shape()
 

@@ -7,8 +7,8 @@ rotation first (docs/conventions.md).
 import numpy as np
 import pytest
 
+from f2f_track.geometry.se3 import exp_twist
 from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
-from f2f_track.se3 import exp_twist
 
 LIMITS = MotionLimits()
 COV = np.eye(6) * 1e-4
@@ -61,8 +61,8 @@ def test_accumulator_composes_and_forgets_on_an_unknown_call():
 
 
 def test_the_commanded_twist_integrated_is_a_usable_camera_motion():
+    from f2f_track.geometry.se3 import exp_twist
     from f2f_track.motion import commanded_camera_motion
-    from f2f_track.se3 import exp_twist
 
     twist = np.array([0.2, 0.0, -0.1, 0.0, 0.3, 0.0])  # linear first, the camera's own axes
     motion = commanded_camera_motion(twist, 0.1, rel_sigma=0.5)

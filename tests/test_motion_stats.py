@@ -4,7 +4,7 @@ import importlib.util
 
 import numpy as np
 
-from f2f_track.se3 import so3_exp
+from f2f_track.geometry.se3 import so3_exp
 
 from .conftest import REPO
 

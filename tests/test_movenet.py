@@ -10,15 +10,15 @@ import cv2
 import numpy as np
 import pytest
 
-from f2f_track.detect import DEFAULT_MODEL, MODELS_DIR, RENDER_MODEL, KeypointDetector
+from f2f_track.detect import DEFAULT_MODEL, MODELS_DIR, RENDER_MODEL, load_detector
+from f2f_track.detect.movenet import MoveNetDetector, region_of
+from f2f_track.detect.regions import Roi
 from f2f_track.errors import DetectorError
-from f2f_track.movenet import MoveNetDetector, region_of
-from f2f_track.regions import Roi
 
 
 @pytest.fixture(scope="module")
 def movenet() -> MoveNetDetector:
-    return KeypointDetector.load()
+    return load_detector()
 
 
 def _k17(points: dict, score: float = 0.9) -> np.ndarray:
@@ -49,21 +49,21 @@ def test_a_model_file_that_is_not_the_cards_is_refused(tmp_path):
     shutil.copy(DEFAULT_MODEL, tmp_path / DEFAULT_MODEL.name)
     shutil.copy(RENDER_MODEL, tmp_path / "movenet_thunder.onnx")
     with pytest.raises(DetectorError, match="sha256 .* not the card's"):
-        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+        load_detector(tmp_path / DEFAULT_MODEL.name)
     (tmp_path / "movenet_thunder.onnx").unlink()
     with pytest.raises(DetectorError, match="movenet_thunder.onnx is missing"):
-        KeypointDetector.load(tmp_path / DEFAULT_MODEL.name)
+        load_detector(tmp_path / DEFAULT_MODEL.name)
 
 
 def test_a_model_of_another_shape_under_a_movenet_card_is_refused(tmp_path):
-    from f2f_track.regions import sha256_file
+    from f2f_track.detect.cards import sha256_file
 
     shutil.copy(RENDER_MODEL, tmp_path / "other.onnx")
     text = DEFAULT_MODEL.read_text().replace("model: movenet_thunder.onnx", "model: other.onnx")
-    text = text.replace(KeypointDetector.load().card.model_sha256, sha256_file(tmp_path / "other.onnx"))
+    text = text.replace(load_detector().card.model_sha256, sha256_file(tmp_path / "other.onnx"))
     (tmp_path / "m.card.yaml").write_text(text)
     with pytest.raises(DetectorError, match=r"the model's input is .* expected int32 \(1, 256, 256, 3\)"):
-        KeypointDetector.load(tmp_path / "m.card.yaml")
+        load_detector(tmp_path / "m.card.yaml")
 
 
 def test_a_malformed_card_names_its_field(tmp_path):
@@ -77,7 +77,7 @@ def test_a_malformed_card_names_its_field(tmp_path):
         card = tmp_path / "m.card.yaml"
         card.write_text(text.replace(old, new))
         with pytest.raises(DetectorError, match=field):
-            KeypointDetector.load(card)
+            load_detector(card)
 
 
 def test_images_too_small_or_not_bgr_bytes_are_refused(movenet):
@@ -152,7 +152,7 @@ def test_movenet_beats_blazepose_and_the_render_model_on_real_photos(movenet, pe
     from f2f_track.app.detector_eval import detect_people, score
 
     mine = score(detect_people(movenet, people_dev), movenet.card.pcutoff)
-    blaze = KeypointDetector.load(MODELS_DIR / "blazepose_full.card.yaml")
+    blaze = load_detector(MODELS_DIR / "blazepose_full.card.yaml")
     theirs = score(detect_people(blaze, people_dev), blaze.card.pcutoff)
     assert mine.people == theirs.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
     assert mine.pck > theirs.pck > 0.41  # 0.41: BlazePose on plain box crops, as the issue measured it
@@ -193,7 +193,7 @@ def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys, peopl
     assert len(mine) == len(same) >= 2
     for a, b in zip(mine, same, strict=True):  # the same people as the COCO file says
         assert np.allclose(a.truth_px, b.truth_px, equal_nan=True, atol=0.01)
-    default = KeypointDetector.load()
+    default = load_detector()
     direct = score(detect_people(default, mine), default.card.pcutoff)
     assert row["people"] == len(same) and row["pck"] == pytest.approx(direct.pck) and row["pck"] > 0
 
@@ -211,7 +211,7 @@ def test_the_two_views_side_by_side_give_the_keypoints_of_one_after_the_other():
     rig = _load_rig(None)
     sc = make_scenario(dataclasses.replace(SCENARIOS["side_on"], duration_s=0.4), rig, DetectorModel(), seed=0)
     frames = list(scenario_frames(sc, seed=0))
-    side_by_side = KeypointDetector.load()
+    side_by_side = load_detector()
     in_turn = MoveNetDetector.from_card(side_by_side.card, MODELS_DIR, "in turn", threads=2)
     in_turn._views = None  # one view after the other, on the two-thread session
     for f in frames:
@@ -234,7 +234,7 @@ def test_a_bad_right_view_is_the_detectors_error_and_the_stream_goes_on(movenet)
 
 
 def test_four_threads_give_two_views_of_two_threads_each_and_no_deeper():
-    det = MoveNetDetector.from_card(KeypointDetector.load().card, MODELS_DIR, "four", threads=4)
+    det = MoveNetDetector.from_card(load_detector().card, MODELS_DIR, "four", threads=4)
     assert det._views is not None and all(v._views is None for v in det._views)
     single = MoveNetDetector.from_card(det.card, MODELS_DIR, "one", threads=1)
     assert single._views is None  # nothing to halve: the views take turns

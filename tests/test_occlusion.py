@@ -17,7 +17,7 @@ import pytest
 from f2f_track import KEYPOINTS
 from f2f_track.anthropometry import mean_shape
 from f2f_track.app.evaluation import run_method
-from f2f_track.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, BoxOccluder, Hide, ScenarioSpec, make_scenario
 

@@ -5,8 +5,8 @@ import pytest
 
 from f2f_track import Estimate, KeypointError, per_frame_setpoint
 from f2f_track.anthropometry import mean_shape, segment_stats, shape_from_segments
-from f2f_track.body import body_frame, invert_transform, transform_points
-from f2f_track.setpoint import setpoint
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 

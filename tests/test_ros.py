@@ -116,7 +116,7 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
     from rosbags.image import message_to_cvimage
 
     from f2f_track.app.cli import main
-    from f2f_track.detect import RENDER_MODEL, KeypointDetector
+    from f2f_track.detect import RENDER_MODEL, load_detector
     from f2f_track.ros import NodeCore
 
     bag = tmp_path / "results"
@@ -124,7 +124,7 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
                  "/stereo/right/image_raw", "--model", str(RENDER_MODEL), "--out", str(tmp_path / "out"),
                  "--out-bag", str(bag), "--sigma-px", "4"]) == 0  # fmt: skip
     ts = typestore()
-    core = NodeCore(KeypointDetector.load(RENDER_MODEL), ts, sigma_px=4.0)
+    core = NodeCore(load_detector(RENDER_MODEL), ts, sigma_px=4.0)
     msgs: dict = {}
     with AnyReader([dive_bag], default_typestore=ts) as reader:
         for conn, t_ns, raw in reader.messages():
@@ -145,7 +145,7 @@ def test_the_nodes_per_frame_core_gives_what_track_bag_gives(dive_bag, tmp_path)
     assert [t for t, _ in poses] == [t for t, _ in want] and len(poses) >= N_FRAMES // 2
 
     # without odometry, the twist published for the previous frame becomes the next frame's motion
-    told = NodeCore(KeypointDetector.load(RENDER_MODEL), ts, command_as_motion=True, sigma_px=4.0)
+    told = NodeCore(load_detector(RENDER_MODEL), ts, command_as_motion=True, sigma_px=4.0)
     commanded = 0
     for t_ns in sorted(msgs):
         m = msgs[t_ns]

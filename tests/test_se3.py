@@ -4,7 +4,7 @@ import gtsam
 import numpy as np
 import pytest
 
-from f2f_track.se3 import exp_twist, log_twist, so3_exp, to_gtsam_order
+from f2f_track.geometry.se3 import exp_twist, log_twist, so3_exp, to_gtsam_order
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import mean_shape
-from f2f_track.body import body_frame, invert_transform, transform_points
 from f2f_track.estimate import Estimate
-from f2f_track.setpoint import held_setpoint, setpoint
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+from f2f_track.ibvs.setpoint import held_setpoint, setpoint
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
 from f2f_track.tracker import IBVSConfig, ibvs_damping, tracker_ibvs
 

@@ -10,7 +10,7 @@ import pytest
 
 from f2f_track import KeypointError, PointStatus, triangulate
 from f2f_track.anthropometry import mean_shape
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
 from f2f_track.sim.frames import add_pixel_noise, project_stereo
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 

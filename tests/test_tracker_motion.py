@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from f2f_track import Tracker
-from f2f_track.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.se3 import exp_twist
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.se3 import exp_twist
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam

@@ -40,7 +40,7 @@ def _run(tmp: Path, env: dict, *args: str) -> subprocess.CompletedProcess:
 def test_the_installed_package_is_the_wheels_with_its_shipped_files(installed):
     tmp, env = installed
     code = ("import json, f2f_track; from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL; "
-            "from f2f_track.app.demo import DEFAULT_RIG, DEMO_LOGS; "
+            "from f2f_track.app.demo import DEMO_LOGS; from f2f_track.io.calib import DEFAULT_RIG; "
             "print(json.dumps([f2f_track.__file__, str(DEFAULT_MODEL), str(RENDER_MODEL), str(DEFAULT_RIG), "
             "*map(str, DEMO_LOGS)]))")  # fmt: skip
     out = _run(tmp, env, "-c", code)
@@ -58,5 +58,5 @@ def test_the_demo_and_the_default_model_run_from_the_wheel(installed):
     assert (tmp / "demo_out" / "side_on_10px" / "metrics.json").is_file()
     table = _run(tmp, env, "-m", "f2f_track.app.cli", "table1")
     assert table.returncode == 0 and "per-frame" in table.stdout, table.stderr[-2000:]
-    load = _run(tmp, env, "-c", "from f2f_track.detect import KeypointDetector; print(KeypointDetector.load().source)")
+    load = _run(tmp, env, "-c", "from f2f_track.detect import load_detector; print(load_detector().source)")
     assert load.returncode == 0 and "movenet_thunder.card.yaml" in load.stdout, load.stderr[-2000:]

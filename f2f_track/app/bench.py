@@ -18,9 +18,9 @@ import gtsam
 import numpy as np
 
 from f2f_track.app.parallel import SERIAL, run_tasks
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.graph import keys, noise
 from f2f_track.keypoints import NECK, NOSE_BRIDGE
-from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker import Tracker
@@ -195,7 +195,7 @@ def bench_causal_bound(rig: StereoRig, sigmas_px=(2.0, 10.0), seed: int = 1, sta
                        every_s: float = 1.0) -> list[CausalBoundRow]:  # fmt: skip
     """How far the causal tracker is from the best estimate its model allows without later
     frames, and how far that is from the whole log's batch solution (which sees the future)."""
-    from f2f_track.methods import make_method
+    from f2f_track.baselines.methods import make_method
     from f2f_track.metrics import summed_setpoint_error_px
 
     rows = []
@@ -240,12 +240,12 @@ def bench_detector(rig: StereoRig, model_path=None, frames: int = 90, seed: int 
     as a stereo frame goes; MoveNet, or a two-stage model's landmark network, on one crop), and the
     end-to-end latency per stereo frame (preprocess, detect both views, decode, track) on a
     rendered dive; rendering is not timed. ``model_path`` None: the default model."""
-    from f2f_track.blazepose import LANDMARK_SIZE, BlazePoseDetector
-    from f2f_track.detect import KeypointDetector
-    from f2f_track.movenet import INPUT_SIZE, MoveNetDetector
+    from f2f_track.detect import load_detector
+    from f2f_track.detect.blazepose import LANDMARK_SIZE, BlazePoseDetector
+    from f2f_track.detect.movenet import INPUT_SIZE, MoveNetDetector
     from f2f_track.sim.scenes import scenario_frames
 
-    det = KeypointDetector.load(model_path)
+    det = load_detector(model_path)
     if isinstance(det, BlazePoseDetector):
         size = (LANDMARK_SIZE, LANDMARK_SIZE)
         session, shape, per_run, dtype = det._lmk, (1, LANDMARK_SIZE, LANDMARK_SIZE, 3), 1, np.float32
@@ -290,8 +290,8 @@ def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("c
     :class:`~f2f_track.app.detector_eval.DetectorScore` fields, with ``model``, ``look``, the
     ``pcutoff`` used (the card's) and ``preprocess``."""
     from f2f_track.app.detector_eval import detect_people, score
-    from f2f_track.detect import KeypointDetector
-    from f2f_track.imaging import PREPROCESS
+    from f2f_track.detect import load_detector
+    from f2f_track.detect.imaging import PREPROCESS
     from f2f_track.io.labels import read_labels
     from f2f_track.sim.render import underwater_look
 
@@ -300,7 +300,7 @@ def bench_detector_labels(models, labels, images=None, bodyparts=None, looks=("c
     pre = PREPROCESS[preprocess]
     rows = []
     for model in models:
-        det = KeypointDetector.load(model)
+        det = load_detector(model)
         for look in looks:
 
             def transform(im, look=look):
@@ -423,8 +423,8 @@ def data_only_shape(rig: StereoRig, left, right, body2cam) -> np.ndarray:
     per-keypoint median over the frames; NaN for a keypoint no frame triangulates."""
     import warnings
 
-    from f2f_track.body import invert_transform, transform_points
-    from f2f_track.stereo import triangulate
+    from f2f_track.geometry.body import invert_transform, transform_points
+    from f2f_track.geometry.stereo import triangulate
 
     pts = [transform_points(invert_transform(T), triangulate(rig, left[j], right[j]).P_cam)
            for j, T in enumerate(body2cam)]  # fmt: skip

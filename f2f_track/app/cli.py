@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from f2f_track.app.progress import Progress as _Progress
-from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL
+from f2f_track.detect import DEFAULT_MODEL, RENDER_MODEL, load_detector
 from f2f_track.errors import F2FError
 from f2f_track.io import load_rig
 from f2f_track.io.outputs import atomic_image, atomic_text, check_bag_output, check_output_folder, check_outputs
@@ -23,7 +23,7 @@ __all__ = ["main"]
 
 def _load_rig(paths):
     """The rig of ``--rig``: one file, or a ROS camera_info pair (left, right)."""
-    from f2f_track.app.demo import DEFAULT_RIG
+    from f2f_track.io.calib import DEFAULT_RIG
 
     return load_rig(*(paths or [DEFAULT_RIG]))
 
@@ -245,7 +245,6 @@ def _table1(args) -> None:
 
 def _track(args) -> None:
     from f2f_track.app.image_replay import track_images
-    from f2f_track.detect import KeypointDetector
     from f2f_track.errors import ImageError
     from f2f_track.io.images import folder_pairs, video_pairs
     from f2f_track.tracker import Tracker
@@ -274,7 +273,7 @@ def _track(args) -> None:
         rig = _load_rig(args.rig)
         frames = folder_pairs(args.left, args.right, args.rate_hz) if args.left.is_dir() else \
             video_pairs(args.left, args.right, args.rate_hz)  # fmt: skip
-    detector = KeypointDetector.load(args.model)
+    detector = load_detector(args.model)
     args.out.mkdir(parents=True, exist_ok=True)
     log_path = args.out / "log.jsonl"
     result_bag = contextlib.nullcontext()
@@ -305,7 +304,6 @@ def _demo_images(args) -> None:
 
     from f2f_track.app.image_replay import draw_overlay
     from f2f_track.app.render_eval import detect_dive
-    from f2f_track.detect import KeypointDetector
     from f2f_track.io.log import write_log
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
@@ -315,7 +313,7 @@ def _demo_images(args) -> None:
     _check_replay_outputs(args, out, [args.model])
     check_output_folder(out, ["log.jsonl"], [args.model], args.force)
     rig = _load_rig(None)
-    detector = KeypointDetector.load(args.model)
+    detector = load_detector(args.model)
     spec = dataclasses.replace(SCENARIOS[args.scenario], duration_s=args.duration_s)
     scenario = make_scenario(spec, rig, DetectorModel(), seed=args.seed)
     out = args.out / f"images_{args.scenario}"
@@ -608,9 +606,9 @@ def _servo(args) -> None:
     rig = _load_rig(args.rig)
     model = None
     if args.images:
-        from f2f_track.detect import KeypointDetector
+        from f2f_track.detect import load_detector
 
-        model = KeypointDetector.load(args.model)
+        model = load_detector(args.model)
     runs, bar = {}, _Progress()
     for method in args.servo_methods:
         for cm in args.camera_motion if method == "tracker" else ("none",):
@@ -764,7 +762,7 @@ def _bench_servo(args) -> None:
 
 
 def _default_rig():
-    from f2f_track.app.demo import DEFAULT_RIG
+    from f2f_track.io.calib import DEFAULT_RIG
 
     return DEFAULT_RIG
 
@@ -848,7 +846,7 @@ class _RigPaths(argparse.Action):
 
 
 def _add_replay_options(parser: argparse.ArgumentParser) -> None:
-    from f2f_track.methods import METHODS
+    from f2f_track.baselines.methods import METHODS
 
     parser.add_argument("--method", dest="methods", choices=(*METHODS, "all"), default="all",
                         help="which method to run (default: all, side by side)")  # fmt: skip
@@ -1060,7 +1058,7 @@ def main(argv: list[str] | None = None) -> int:
         level=logging.DEBUG if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
     )
     if getattr(args, "methods", None) is not None:
-        from f2f_track.methods import METHODS
+        from f2f_track.baselines.methods import METHODS
 
         args.methods = METHODS if args.methods == "all" else (args.methods,)
     try:

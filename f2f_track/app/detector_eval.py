@@ -2,10 +2,10 @@
 
 Each labelled person is cropped from its image (its box, ``margin`` times larger about its
 centre, inside the image) and given to the detector, as a tracker's region of interest would be.
-A two-stage model (:class:`~f2f_track.blazepose.BlazePoseDetector`) tries, of the people its
+A two-stage model (:class:`~f2f_track.detect.blazepose.BlazePoseDetector`) tries, of the people its
 person detector finds in the crop, the nearest the crop's centre first, then the next, then
 the crop itself as its region of interest, until the landmark model finds a person. MoveNet
-(:class:`~f2f_track.movenet.MoveNetDetector`) and one-network models look at the whole crop.
+(:class:`~f2f_track.detect.movenet.MoveNetDetector`) and one-network models look at the whole crop.
 
 A keypoint is correct when it is reported (likelihood at or above ``pcutoff``) within ``0.2``
 torso lengths (shoulder midpoint to hip midpoint, of the labels) of its label (PCK@0.2). A
@@ -79,7 +79,7 @@ def _crop_box(box, shape, margin: float) -> tuple[int, int, int, int]:
 
 
 def _detect_crop(detector, crop: np.ndarray) -> np.ndarray:
-    from f2f_track.blazepose import MAX_CANDIDATES, BlazePoseDetector
+    from f2f_track.detect.blazepose import MAX_CANDIDATES, BlazePoseDetector
 
     if not isinstance(detector, BlazePoseDetector):
         return detector(crop)

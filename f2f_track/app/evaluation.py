@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from f2f_track.methods import METHODS, make_method, rejected_count
+from f2f_track.baselines.methods import METHODS, make_method, rejected_count
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.metrics import rotation_error_deg, summed_setpoint_error_px
-from f2f_track.rig import StereoRig
 from f2f_track.sim.scenarios import Scenario
 
 __all__ = ["METHODS", "FrameMetrics", "Summary", "evaluate", "make_method", "run_method", "summarize",
@@ -182,7 +182,7 @@ def rigid_floor_errors(shape_body, truth_px, camera, standoff_m: float = 2.0, an
     cannot beat this floor on average; how far above it a method sits is its own share of the
     error.
     """
-    from f2f_track.setpoint import setpoint
+    from f2f_track.ibvs.setpoint import setpoint
 
     mean_px = setpoint(np.asarray(shape_body, dtype=np.float64).mean(axis=0), camera, standoff_m, anchor).px
     truth_px = np.asarray(truth_px, dtype=np.float64)

@@ -17,10 +17,10 @@ import numpy as np
 
 from f2f_track.errors import ImageError
 from f2f_track.estimate import Estimate
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.io.log import LogWriter
 from f2f_track.io.outputs import atomic_image, atomic_path
 from f2f_track.io.tum import write_tum
-from f2f_track.rig import StereoRig
 from f2f_track.tracker import Tracker
 
 __all__ = ["track_images", "draw_overlay"]

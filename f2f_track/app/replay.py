@@ -17,11 +17,11 @@ import numpy as np
 
 from f2f_track.app.evaluation import METHODS, FrameMetrics, Summary, evaluate, rigid_floor_errors, summarize
 from f2f_track.errors import LogFormatError
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.io.log import Log
 from f2f_track.io.outputs import atomic_text
 from f2f_track.io.tum import write_tum
 from f2f_track.keypoints import KEYPOINTS
-from f2f_track.rig import StereoRig
 
 __all__ = ["ReplayReport", "UnlabelledStats", "unlabelled_stats", "replay", "read_reference", "write_outputs",
            "log_paths", "replay_file", "merged_json", "TIMING_FIELDS"]

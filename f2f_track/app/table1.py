@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from f2f_track.app.evaluation import evaluate
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 

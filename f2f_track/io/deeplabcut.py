@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from f2f_track.errors import KeypointError, LogFormatError
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.io.log import Log
 from f2f_track.io.outputs import atomic_path
 from f2f_track.io.pandas_hdf5 import read_pandas_hdf5
 from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
-from f2f_track.rig import StereoRig
 
 __all__ = ["DLCTable", "read_dlc", "read_dlc_csv", "read_dlc_csv_individuals", "read_dlc_h5",
            "read_dlc_h5_individuals", "csv_rows",

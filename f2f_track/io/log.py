@@ -42,12 +42,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.camera import Camera, numbers
 from f2f_track.errors import CalibrationError, LogFormatError
+from f2f_track.geometry.camera import Camera, numbers
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.io.outputs import AtomicTarget, CommitOnSuccess
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS
-from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
 
 __all__ = [
     "FORMAT",

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from f2f_track.camera import numbers
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calib_common import parse_yaml, read_text
+from f2f_track.geometry.camera import numbers
+from f2f_track.io.calib.common import parse_yaml, read_text
 from f2f_track.io.outputs import atomic_text
 
 __all__ = ["Doc", "dump"]

@@ -2,7 +2,7 @@
 
 In: a :class:`~f2f_track.StereoRig` from the two ``sensor_msgs/CameraInfo`` of a stereo pair
 (:func:`rig_from_camera_info`: read and checked as the camera_info YAML files are, the
-extrinsics recovered from ``R`` and ``P``, :mod:`f2f_track.io.calib_ros`), and
+extrinsics recovered from ``R`` and ``P``, :mod:`f2f_track.io.calib.ros`), and
 ``camera_motion`` from two ``nav_msgs/Odometry`` poses (:func:`camera_motion_from_odometry`).
 
 Out (:func:`result_messages`), per frame with an estimate:
@@ -13,7 +13,7 @@ Out (:func:`result_messages`), per frame with an estimate:
   (:func:`ros_pose_covariance`);
 - ``~/camera_twist`` ``geometry_msgs/TwistStamped``: the IBVS twist of the left camera, in its
   optical frame; ``~/vehicle_twist``: the same mapped into the vehicle frame through
-  ``cam2vehicle`` (:func:`f2f_track.se3.twist_to_vehicle`);
+  ``cam2vehicle`` (:func:`f2f_track.geometry.se3.twist_to_vehicle`);
 - ``/tf`` ``tf2_msgs/TFMessage``: camera -> ``diver`` (the body frame);
 - ``~/keypoints`` ``visualization_msgs/MarkerArray``: the six keypoints (features with their
   depths) and the setpoint's six, as 3-D spheres in the camera frame (RViz and Foxglove show
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.rig import StereoRig
 
 __all__ = ["RosFrames", "camera_info_message", "rig_from_camera_info", "ros_pose_covariance", "result_messages",
            "TOPICS", "camera_motion_from_odometry", "typestore", "stamp_ns", "NodeCore", "RclpyTypes"]  # fmt: skip
@@ -89,7 +89,7 @@ def camera_info_message(ts, rig: StereoRig, view: str, header):
     """The ``sensor_msgs/CameraInfo`` of one camera of ``rig`` (``view``: ``"left"`` or
     ``"right"``), with the rectification ``R`` and projection ``P`` of the pair, as a stereo
     driver publishes them: :func:`rig_from_camera_info` reads the rig back from the two."""
-    from f2f_track.io.calib_ros import ros_distortion
+    from f2f_track.io.calib.ros import ros_distortion
 
     if view not in ("left", "right"):
         raise ValueError(f"view must be 'left' or 'right', got {view!r}")
@@ -107,8 +107,8 @@ def camera_info_message(ts, rig: StereoRig, view: str, header):
 
 def rig_from_camera_info(left, right, source: str = "camera_info") -> StereoRig:
     """The rig of a stereo pair's two ``sensor_msgs/CameraInfo``, checked as the camera_info
-    YAML files are (:func:`f2f_track.io.calib_ros.rig_from_docs`)."""
-    from f2f_track.io.calib_ros import rig_from_docs
+    YAML files are (:func:`f2f_track.io.calib.ros.rig_from_docs`)."""
+    from f2f_track.io.calib.ros import rig_from_docs
 
     return rig_from_docs(_camera_info_doc(left, f"{source} (left)"), _camera_info_doc(right, f"{source} (right)"))
 
@@ -183,7 +183,7 @@ def _features_3d(est) -> np.ndarray:
 def result_messages(ts, t_ns: int, est, command, frames: RosFrames = RosFrames()) -> dict:
     """The messages of one frame (topic name -> message; see the module). ``est`` None: only the
     status (STALE); ``command`` None (no IBVS step): no twists."""
-    from f2f_track.se3 import twist_to_vehicle
+    from f2f_track.geometry.se3 import twist_to_vehicle
 
     out = {"status": _status(ts, t_ns, est)}
     if est is None:

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from f2f_track.body import transform_points
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.body import transform_points
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.sim.poses import axis_rotation
 
 __all__ = ["project_stereo", "add_pixel_noise", "SwaySequence", "sway_sequence"]

@@ -8,7 +8,7 @@ start), the nose bridge a point fixed in the head joint's frame. :class:`JointMa
 names joints or offsets explicitly where a skeleton needs it.
 
 Frames: BVH is Y up; the take is turned so that its mean body frame
-(:func:`f2f_track.body.body_frame`) matches a canonical pose (:mod:`f2f_track.sim.poses`) at a
+(:func:`f2f_track.geometry.body.body_frame`) matches a canonical pose (:mod:`f2f_track.sim.poses`) at a
 distance along the optical axis, about the take's own centroid, and the root's walking
 translation is kept only in part (``translation_keep``): the articulation stays, the walk does
 not carry the diver out of view.
@@ -20,11 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from f2f_track.body import body_frame
 from f2f_track.errors import MotionCaptureError
+from f2f_track.geometry.body import body_frame
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.io.bvh import Motion, forward_kinematics, guess_metres_per_unit, read_bvh
 from f2f_track.keypoints import KEYPOINTS
-from f2f_track.rig import StereoRig
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.poses import canonical_body2cam
 from f2f_track.sim.scenarios import Scenario, ScenarioSpec, _timestamps, scenario_from_points

@@ -25,9 +25,9 @@ import cv2
 import numpy as np
 
 from f2f_track.anthropometry import body_segments, torso_length
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.keypoints import LEFT_HIP, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
-from f2f_track.rig import StereoRig
 from f2f_track.sim.poses import axis_rotation
 
 __all__ = ["POSES", "Water", "StereoRender", "render_stereo", "diver_parts"]

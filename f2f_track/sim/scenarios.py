@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from f2f_track.anthropometry import segment_stats, shape_from_segments
-from f2f_track.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.keypoints import KEYPOINTS, LEFT_SHOULDER, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_SHOULDER
-from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam

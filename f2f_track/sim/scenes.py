@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.sim.poses import CANONICAL_POSES, axis_rotation, canonical_body2cam
 from f2f_track.sim.render import POSES, StereoRender, Water, render_stereo
 from f2f_track.sim.scenarios import BoxOccluder, sample_shape

@@ -20,15 +20,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from f2f_track.body import FACING_ROTATION, body_frame, invert_transform, transform_points
 from f2f_track.errors import F2FError
 from f2f_track.estimate import Estimate
+from f2f_track.geometry.body import FACING_ROTATION, body_frame, invert_transform, transform_points
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.se3 import exp_twist, log_twist, twist_to_vehicle
 from f2f_track.ibvs import ibvs_command
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.metrics import rotation_error_deg
 from f2f_track.motion import relative_error_motion
-from f2f_track.rig import StereoRig
-from f2f_track.se3 import exp_twist, log_twist, twist_to_vehicle
-from f2f_track.setpoint import setpoint
 from f2f_track.sim.detector import DetectorModel, self_occlusion
 from f2f_track.sim.frames import project_stereo
 from f2f_track.sim.poses import CANONICAL_POSES, axis_rotation, canonical_body2cam
@@ -265,7 +265,7 @@ def _safe_twist(est: Estimate | None, rig: StereoRig, spec: ServoSpec, ibvs) -> 
 
 
 def _make(method: str, rig: StereoRig, spec: ServoSpec, keypoint_model=None, **config):
-    from f2f_track.methods import make_method
+    from f2f_track.baselines.methods import make_method
 
     if method == "perfect":
         return None

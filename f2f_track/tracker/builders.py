@@ -10,7 +10,7 @@ import gtsam
 import numpy as np
 
 from f2f_track.anthropometry import RatioPrior, segment_stats
-from f2f_track.body import cross
+from f2f_track.geometry.body import cross
 from f2f_track.graph import factors, keys, noise
 from f2f_track.keypoints import LEFT_HIP, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
 from f2f_track.tracker.config import MotionConfig, ShapeConfig

@@ -12,9 +12,9 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
-from f2f_track.body import check_standoff
-from f2f_track.mirror import MirrorThresholds
-from f2f_track.stereo import MAX_EPIPOLAR_RAD
+from f2f_track.geometry.body import check_standoff
+from f2f_track.geometry.stereo import MAX_EPIPOLAR_RAD
+from f2f_track.tracker.mirror import MirrorThresholds
 
 __all__ = [
     "NoiseConfig",
@@ -234,13 +234,13 @@ class LifecycleConfig:
 
 @dataclass(frozen=True)
 class MirrorConfig(MirrorThresholds):
-    """The mirror test (:mod:`f2f_track.mirror`): the log-likelihood ratio of the estimated turn
+    """The mirror test (:mod:`f2f_track.tracker.mirror`): the log-likelihood ratio of the estimated turn
     over its mirror, forgotten over ``tau_s``, held within ``+-bound``; ``ambiguous`` below
     ``ambiguous_below`` while the body is turned more than ``min_deviation_rad`` from facing; a
-    re-initialisation below ``flip_below`` (:class:`~f2f_track.mirror.MirrorThresholds`); scored
+    re-initialisation below ``flip_below`` (:class:`~f2f_track.tracker.mirror.MirrorThresholds`); scored
     every ``every`` frames; each turn's pose fitted to the frame first in ``refit_iterations``
     Gauss-Newton steps held to it within ``refit_sigma_rad``, ``refit_sigma_m``
-    (:func:`~f2f_track.mirror.mirror_evidence`)."""
+    (:func:`~f2f_track.tracker.mirror.mirror_evidence`)."""
 
     every: int = 3
     refit_iterations: int = 3

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.estimate import Estimate
+from f2f_track.geometry.camera import Camera
 from f2f_track.ibvs import IBVSCommand, ibvs_command
-from f2f_track.setpoint import held_setpoint
+from f2f_track.ibvs.setpoint import held_setpoint
 from f2f_track.tracker.config import IBVSConfig
 
 __all__ = ["ibvs_damping", "tracker_ibvs"]
@@ -27,7 +27,7 @@ def tracker_ibvs(estimate: Estimate, camera: Camera, cfg: IBVSConfig) -> IBVSCom
     """IBVS error, interaction matrix and camera twist of an estimate.
 
     Two commands: toward the face-to-face setpoint (the estimate's), and toward the body at its
-    current orientation brought to the standoff (:func:`~f2f_track.setpoint.held_setpoint`:
+    current orientation brought to the standoff (:func:`~f2f_track.ibvs.setpoint.held_setpoint`:
     approach and centre, no turn). The twist is ``held + alpha (face_to_face - held)``: alpha is
     0 while ``estimate.orientation_ambiguous`` (turning the mirror way would take the diver out
     of view) and :func:`ibvs_damping` of the covariance otherwise, so an uncertain orientation

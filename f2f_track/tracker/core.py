@@ -16,20 +16,19 @@ import gtsam
 import numpy as np
 
 from f2f_track.anthropometry import mean_shape, ratio_priors, torso_length
-from f2f_track.body import body_frame, invert_transform, transform_points
 from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import Frame, FrameGate
+from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.stereo import triangulate_checked
 from f2f_track.graph import keys
 from f2f_track.graph.factors import relative_twist
 from f2f_track.ibvs import IBVSCommand
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, NOSE_BRIDGE
 from f2f_track.metrics import rotation_error_deg
-from f2f_track.mirror import facing_deviation_rad, mirror_evidence, template_from_shape
 from f2f_track.motion import CameraMotion, MotionAccumulator, MotionLimits, check_camera_motion
-from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
-from f2f_track.stereo import triangulate_checked
 from f2f_track.tracker import builders
 from f2f_track.tracker.association import associate
 from f2f_track.tracker.config import TrackerConfig
@@ -37,6 +36,7 @@ from f2f_track.tracker.control import tracker_ibvs
 from f2f_track.tracker.geometry import PixelNoise, RectifiedGeometry, pose_adjoint
 from f2f_track.tracker.history import History
 from f2f_track.tracker.init import InitWindow, candidate_poses, solve_window
+from f2f_track.tracker.mirror import facing_deviation_rad, mirror_evidence, template_from_shape
 from f2f_track.tracker.state import KeyCounter, ShapeMemory, TrackState, new_track
 
 __all__ = ["Tracker"]
@@ -521,7 +521,7 @@ class Tracker:
 
     def _mirror_check(self, t_s: float, estimate: Estimate, seen) -> Estimate:
         """Score this frame's detections for the estimated turn over its mirror
-        (:mod:`f2f_track.mirror`), and mark the estimate ``orientation_ambiguous`` while the
+        (:mod:`f2f_track.tracker.mirror`), and mark the estimate ``orientation_ambiguous`` while the
         evidence is weak. ``seen``: the frame's ``(left, right, triangulation)`` or None."""
         cfg, tr = self.config, self.track
         tr.mirror_frames += 1

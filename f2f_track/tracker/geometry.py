@@ -5,9 +5,9 @@ from __future__ import annotations
 import gtsam
 import numpy as np
 
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.se3 import pose_adjoint
 from f2f_track.graph import noise
-from f2f_track.rig import StereoRig
-from f2f_track.se3 import pose_adjoint
 from f2f_track.tracker.config import NoiseConfig
 
 __all__ = ["RectifiedGeometry", "PixelNoise", "pose_adjoint", "values_of"]

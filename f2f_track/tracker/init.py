@@ -13,9 +13,9 @@ import cv2
 import gtsam
 import numpy as np
 
-from f2f_track.body import invert_transform, kabsch, transform_points
+from f2f_track.geometry.body import invert_transform, kabsch, transform_points
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.graph import keys
-from f2f_track.rig import StereoRig
 from f2f_track.tracker import builders
 
 __all__ = ["candidate_poses", "InitWindow", "solve_window"]

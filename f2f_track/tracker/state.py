@@ -13,9 +13,9 @@ import numpy as np
 
 from f2f_track.estimate import Estimate
 from f2f_track.graph.smoother import BlockFixedLagSmoother
-from f2f_track.mirror import MirrorTest
 from f2f_track.motion import MotionAccumulator
 from f2f_track.tracker.config import TrackerConfig
+from f2f_track.tracker.mirror import MirrorTest
 
 __all__ = ["TrackState", "ShapeMemory", "KeyCounter", "new_track"]
 

@@ -8,7 +8,7 @@ import yaml
 
 from f2f_track import CalibrationError, StereoRig, triangulate
 from f2f_track.io import load_rig, save_rig
-from f2f_track.io.calibration import detect_format
+from f2f_track.io.calib import detect_format
 from f2f_track.sim.frames import project_stereo
 
 from ..conftest import CALIB

@@ -53,8 +53,8 @@ def test_each_reader_names_the_file(tmp_path):
     model = tmp_path / "m.onnx"
     model.write_bytes(b"\0")
     (tmp_path / "m.yaml").write_text(_bomb(8))
-    from f2f_track.detect import KeypointDetector, card_path
+    from f2f_track.detect import card_path, load_detector
 
     card_path(model).write_text(_bomb(8))
     with pytest.raises(DetectorError, match=r"alias bomb"):
-        KeypointDetector.load(model)
+        load_detector(model)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import mean_shape
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
 from f2f_track.sim.frames import add_pixel_noise, project_stereo, sway_sequence
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from f2f_track.body import body_frame
 from f2f_track.errors import MotionCaptureError
+from f2f_track.geometry.body import body_frame
 from f2f_track.io.bvh import parse_bvh, read_bvh
 from f2f_track.metrics import rotation_error_deg
 from f2f_track.sim.mocap import JointMap, mocap_scenario, place_take, resolve_joints, take_keypoints

@@ -8,7 +8,7 @@ the scene lies more than occlusion_tol_m in front of it at its pixel.
 import numpy as np
 import pytest
 
-from f2f_track.body import transform_points
+from f2f_track.geometry.body import transform_points
 from f2f_track.keypoints import LEFT_HIP, LEFT_SHOULDER, RIGHT_HIP, RIGHT_SHOULDER
 from f2f_track.sim.poses import canonical_body2cam
 from f2f_track.sim.render import POSES, Water, diver_parts, render_stereo

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from f2f_track import per_frame_setpoint
-from f2f_track.body import body_frame, transform_points
+from f2f_track.geometry.body import body_frame, transform_points
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 

@@ -79,9 +79,9 @@ def test_a_track_started_in_the_mirrored_turn_is_found_out_and_restarted(paper_r
 
 
 def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig):
-    from f2f_track.detect import KeypointDetector
+    from f2f_track.detect import load_detector
 
-    model = KeypointDetector.load(REPO / "models" / "f2f_diver_small.onnx")
+    model = load_detector(REPO / "models" / "f2f_diver_small.onnx")
     spec = ServoSpec(duration_s=2.0)
     run = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
     assert run.stats["stereo_factors"] > 100  # the network's keypoints reached the graph
@@ -89,9 +89,9 @@ def test_the_loop_runs_on_rendered_images_through_the_shipped_detector(paper_rig
 
 
 def test_a_loop_on_images_does_not_start_from_the_regions_of_the_run_before(paper_rig):
-    from f2f_track.detect import KeypointDetector
+    from f2f_track.detect import load_detector
 
-    model = KeypointDetector.load()  # MoveNet: each view follows its region from frame to frame
+    model = load_detector()  # MoveNet: each view follows its region from frame to frame
     spec = ServoSpec(duration_s=1.0)
     first = run_servo("tracker", paper_rig, spec, seed=1, keypoint_model=model)
     assert model._rois  # the stream left its regions behind

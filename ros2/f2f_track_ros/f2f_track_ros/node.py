@@ -19,7 +19,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from tf2_msgs.msg import TFMessage
 
-from f2f_track.detect import KeypointDetector
+from f2f_track.detect import load_detector
 from f2f_track.ros import TOPICS, NodeCore, RclpyTypes, RosFrames
 
 
@@ -35,7 +35,7 @@ class F2FTrackNode(Node):
             ("vehicle_frame", "base_link"), ("cam2vehicle", [float(v) for v in np.eye(4).ravel()]))}  # fmt: skip
         frames = RosFrames(p["camera_frame"], p["diver_frame"], p["vehicle_frame"],
                            np.array(p["cam2vehicle"], dtype=np.float64).reshape(4, 4))  # fmt: skip
-        detector = KeypointDetector.load(p["model"] or None)
+        detector = load_detector(p["model"] or None)
         self.core = NodeCore(detector, RclpyTypes(), frames, command_as_motion=bool(p["camera_motion_from_command"]),
                              standoff_m=p["standoff_m"], sigma_px=p["sigma_px"])  # fmt: skip
         self.bridge = CvBridge()

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calib_common import field_context
+from f2f_track.geometry.camera import Camera
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.io.calib.common import field_context
 from f2f_track.io.yaml_fields import Doc, dump
-from f2f_track.rig import StereoRig
 
 __all__ = ["load", "save"]
 

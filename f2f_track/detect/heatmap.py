@@ -1,6 +1,7 @@
-"""Keypoints from images: an ONNX heatmap network, decoded as DeepLabCut decodes its own.
+"""The heatmap backend: an ONNX score-map network, decoded as DeepLabCut decodes its own (the
+render-trained model of the synthetic demo is one).
 
-``KeypointDetector.load("models/x.onnx")`` reads the model and its card ``models/x.card.yaml``
+``f2f_track.detect.load_detector("models/x.onnx")`` reads the model and its card ``models/x.card.yaml``
 (see :class:`ModelCard` and models/README.md). Calling the detector on one image, or on both
 views of a frame (one inference call), returns (6, 3) ``(u_px, v_px, likelihood)`` per image in
 raw pixels of that image, in :data:`~f2f_track.keypoints.KEYPOINTS` order.
@@ -21,24 +22,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import MISSING, dataclass, field, fields
-from pathlib import Path
 
 import cv2
 import numpy as np
 
 from f2f_track.errors import DetectorError
-from f2f_track.io.safe_yaml import load_yaml
 from f2f_track.keypoints import KEYPOINTS, BodypartMap
-from f2f_track.shipped import shipped
 
-__all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "card_path", "DEFAULT_MODEL", "RENDER_MODEL"]
+__all__ = ["LAYOUTS", "ModelCard", "KeypointDetector", "decode", "MAX_INPUT_PX"]
 
 LAYOUTS = ("tensorflow", "pytorch")
-MODELS_DIR = shipped("models")
-#: The default model for real images: MoveNet SinglePose Thunder (models/README.md).
-DEFAULT_MODEL = MODELS_DIR / "movenet_thunder.card.yaml"
-#: The render-trained model of the synthetic demo (fails on real photos: models/README.md).
-RENDER_MODEL = MODELS_DIR / "f2f_diver_small.onnx"
 #: A network input larger than this a side is not a keypoint model's (and would allocate gigabytes).
 MAX_INPUT_PX = 4096
 
@@ -145,12 +138,6 @@ def _required(f) -> bool:
     return f.default is MISSING and f.default_factory is MISSING
 
 
-def card_path(model_path) -> Path:
-    """The card of ``models/x.onnx`` is ``models/x.card.yaml``."""
-    p = Path(model_path)
-    return p.with_name(p.stem + ".card.yaml")
-
-
 def _refine_quadratic(left: float, mid: float, right: float) -> float:
     """Offset (cells, in [-0.5, 0.5]) of the vertex of the parabola through three samples."""
     denom = left - 2.0 * mid + right
@@ -235,38 +222,9 @@ class KeypointDetector:
         self._outputs = [card.scores_output] + ([card.locref_output] if card.locref_output else [])
 
     @classmethod
-    def load(cls, model_path=None, providers: Sequence[str] = ("CPUExecutionProvider",)):
-        """Read a model and its card: ``x.onnx`` with ``x.card.yaml`` beside it, or a card
-        (``.card.yaml``) naming its model files. Without ``model_path``, the default model for
-        real images (:data:`DEFAULT_MODEL`, MoveNet Thunder). A card of ``kind: movenet`` gives a
-        :class:`~f2f_track.movenet.MoveNetDetector`, one of ``kind: blazepose`` a
-        :class:`~f2f_track.blazepose.BlazePoseDetector` (same calls: ``detect``, ``stereo``,
-        ``__call__``)."""
-        import yaml
-
-        model_path = DEFAULT_MODEL if model_path is None else Path(model_path)
-        if not model_path.is_file():
-            raise DetectorError(f"{model_path}: no such model file")
-        cpath = model_path if model_path.name.endswith(".card.yaml") else card_path(model_path)
-        try:
-            doc = load_yaml(cpath.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise DetectorError(f"{cpath}: cannot read the model card ({exc})") from None
-        except yaml.YAMLError as exc:
-            raise DetectorError(f"{cpath}: invalid YAML ({exc})") from None
-        if isinstance(doc, dict) and doc.get("kind") == "movenet":
-            from f2f_track.movenet import MoveNetCard, MoveNetDetector
-
-            return MoveNetDetector.from_card(MoveNetCard.from_dict(doc, str(cpath)), cpath.parent, str(cpath),
-                                             providers)  # fmt: skip
-        if isinstance(doc, dict) and doc.get("kind") == "blazepose":
-            from f2f_track.blazepose import BlazePoseCard, BlazePoseDetector
-
-            return BlazePoseDetector.from_card(BlazePoseCard.from_dict(doc, str(cpath)), cpath.parent, str(cpath),
-                                               providers)  # fmt: skip
-        if model_path == cpath:
-            raise DetectorError(f"{cpath}: a card of a one-network model is read with its .onnx file; give that")
-        card = ModelCard.from_dict(doc, str(cpath))
+    def open(cls, model_path, card: ModelCard, providers: Sequence[str] = ("CPUExecutionProvider",)
+             ) -> KeypointDetector:  # fmt: skip
+        """The model file ``model_path`` in an onnxruntime session, with its ``card``."""
         import onnxruntime as ort
 
         try:
@@ -274,6 +232,9 @@ class KeypointDetector:
         except Exception as exc:  # onnxruntime raises its own exception types for a broken file
             raise DetectorError(f"{model_path}: onnxruntime cannot load it ({exc})") from None
         return cls(session, card, str(model_path))
+
+    def reset(self) -> None:
+        """Nothing to forget: each image is detected on its own (the :class:`Detector` call)."""
 
     # ---- images in ------------------------------------------------------------------------
 

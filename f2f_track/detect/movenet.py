@@ -33,19 +33,16 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.errors import DetectorError
-from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.regions import (
+from f2f_track.detect.cards import card_fields, check_cast, check_fraction, checked_session
+from f2f_track.detect.regions import (
     RegionDetector,
     Roi,
-    card_fields,
-    check_cast,
-    check_fraction,
-    checked_session,
     pair_means,
     roi_from_points,
     warp_crop,
 )
+from f2f_track.errors import DetectorError
+from f2f_track.keypoints import N_KEYPOINTS
 
 __all__ = ["MoveNetCard", "MoveNetDetector", "COCO_KEYPOINTS", "region_of"]
 
@@ -72,7 +69,7 @@ class MoveNetCard:
     used, chosen from the likelihood-versus-error table on real photos); ``min_torso_score``:
     a region whose best shoulder or hip scores below it holds no person (the whole image is
     searched again); ``white_balance_above_cast``: a gray-world white balance of images whose
-    colour cast exceeds it (:func:`f2f_track.imaging.auto_white_balance`; 0: never)."""
+    colour cast exceeds it (:func:`f2f_track.detect.imaging.auto_white_balance`; 0: never)."""
 
     model: str
     model_sha256: str
@@ -115,7 +112,7 @@ def region_of(keypoints: np.ndarray, min_score: float) -> Roi | None:
 
 class MoveNetDetector(RegionDetector):
     """The MoveNet network and, per view of a stream, the region of interest to use next (the
-    calls of :class:`~f2f_track.regions.RegionDetector`: ``detect``, ``stereo``, ``__call__``)."""
+    calls of :class:`~f2f_track.detect.regions.RegionDetector`: ``detect``, ``stereo``, ``__call__``)."""
 
     def __init__(self, session, card: MoveNetCard, source: str = "model"):
         self.card, self.source, self.session = card, source, session
@@ -136,7 +133,7 @@ class MoveNetDetector(RegionDetector):
                   providers: Sequence[str] = ("CPUExecutionProvider",),
                   threads: int = 2) -> MoveNetDetector:  # fmt: skip
         """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
-        as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
+        as many each, side by side: :class:`~f2f_track.detect.regions.RegionDetector`)."""
         def opened(n: int) -> MoveNetDetector:
             return cls(checked_session(folder / card.model, card.model_sha256, source, providers, n), card, source)
 

@@ -36,19 +36,16 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from f2f_track.errors import DetectorError
-from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.regions import (
+from f2f_track.detect.cards import card_fields, check_cast, check_fraction, checked_session
+from f2f_track.detect.regions import (
     RegionDetector,
     Roi,
-    card_fields,
-    check_cast,
-    check_fraction,
-    checked_session,
     pair_means,
     roi_from_points,
     warp_crop,
 )
+from f2f_track.errors import DetectorError
+from f2f_track.keypoints import N_KEYPOINTS
 
 __all__ = ["BlazePoseCard", "BlazePoseDetector", "Roi", "ssd_anchors", "decode_detections", "roi_from_points",
            "LANDMARKS"]  # fmt: skip
@@ -139,7 +136,7 @@ class BlazePoseCard:
     ``min_detection_score`` of the person detector; ``min_presence``: below it the landmark
     model has lost the person and the detector runs again; ``white_balance_above_cast``: a
     gray-world white balance of images whose colour cast exceeds it
-    (:func:`f2f_track.imaging.auto_white_balance`; 0: never)."""
+    (:func:`f2f_track.detect.imaging.auto_white_balance`; 0: never)."""
 
     detector: str
     detector_sha256: str
@@ -165,7 +162,7 @@ class BlazePoseCard:
 
 class BlazePoseDetector(RegionDetector):
     """The two BlazePose networks and, per view of a stream, the region of interest to use next
-    (the calls of :class:`~f2f_track.regions.RegionDetector`; a whole image goes through the
+    (the calls of :class:`~f2f_track.detect.regions.RegionDetector`; a whole image goes through the
     person detector, then the landmarks)."""
 
     def __init__(self, detector_session, landmark_session, card: BlazePoseCard, source: str = "model"):
@@ -195,7 +192,7 @@ class BlazePoseDetector(RegionDetector):
                   providers: Sequence[str] = ("CPUExecutionProvider",),
                   threads: int = 2) -> BlazePoseDetector:  # fmt: skip
         """The detector of ``card`` on sessions of ``threads`` threads (its stereo views on half
-        as many each, side by side: :class:`~f2f_track.regions.RegionDetector`)."""
+        as many each, side by side: :class:`~f2f_track.detect.regions.RegionDetector`)."""
         def opened(n: int) -> BlazePoseDetector:
             return cls(*(checked_session(folder / name, digest, source, providers, n)
                          for name, digest in ((card.detector, card.detector_sha256),

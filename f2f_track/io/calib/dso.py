@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calib_common import field_context, parse_yaml, read_text
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.camera import Camera
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.io.calib.common import field_context, parse_yaml, read_text
 
 __all__ = ["load", "looks_like_dso", "EXTRINSICS_FILES"]
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import logging
 
+from f2f_track.baselines.kalman import KalmanBaseline
+from f2f_track.baselines.per_frame import per_frame_setpoint
 from f2f_track.errors import KeypointError
-from f2f_track.kalman import KalmanBaseline
-from f2f_track.per_frame import per_frame_setpoint
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.tracker import Tracker
 
 __all__ = ["METHODS", "PerFrameMethod", "make_method", "rejected_count"]

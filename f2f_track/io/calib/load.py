@@ -1,4 +1,4 @@
-"""Calibration files: format detection and dispatch to the per-format modules.
+"""Calibration files: format detection, dispatch to the per-format modules, the default rig.
 
 Formats (what is refused, and the SLAM systems' conventions: docs/log_format.md):
 
@@ -19,12 +19,16 @@ from pathlib import Path
 import yaml
 
 from f2f_track.errors import CalibrationError
-from f2f_track.io import calib_dso, calib_kalibr, calib_opencv, calib_orbslam, calib_ros
-from f2f_track.io.calib_common import read_text
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.io.calib import dso, kalibr, opencv, orbslam, ros
+from f2f_track.io.calib.common import read_text
 from f2f_track.io.safe_yaml import YAMLLimitError, load_yaml
-from f2f_track.rig import StereoRig
+from f2f_track.io.shipped import shipped
 
-__all__ = ["detect_format", "load_rig", "save_rig", "FORMATS"]
+__all__ = ["detect_format", "load_rig", "save_rig", "FORMATS", "DEFAULT_RIG"]
+
+#: The rig every command uses without ``--rig``: the paper's 640x480 stereo pair (calib/README.md).
+DEFAULT_RIG = shipped("calib", "paper_640x480.yaml")
 
 FORMATS = ("opencv", "ros", "kalibr")  # written as well as read
 READ_ONLY = ("orbslam", "dso")
@@ -40,9 +44,9 @@ def detect_format(path: Path) -> str:
         raise CalibrationError("a folder is read as a DSO-style calibration, but it has no camera0.txt",
                                source=str(path))  # fmt: skip
     text = read_text(path)
-    if calib_dso.looks_like_dso(text):
+    if dso.looks_like_dso(text):
         return "dso"
-    if calib_orbslam.looks_like_orbslam(text):
+    if orbslam.looks_like_orbslam(text):
         return "orbslam"
     head = text.lstrip()[:200]
     if head.startswith(("<?xml", "<opencv_storage")):
@@ -90,21 +94,21 @@ def load_rig(path, right_path=None, *, image_size=None) -> StereoRig:
     path, right_path = Path(path), None if right_path is None else Path(right_path)
     fmt = detect_format(path)
     if fmt == "dso":
-        return calib_dso.load(path, right_path)
+        return dso.load(path, right_path)
     if fmt == "orbslam":
         if right_path is not None:
             raise CalibrationError("an ORB-SLAM settings file holds both cameras; give no right_path",
                                    source=str(right_path))  # fmt: skip
-        return calib_orbslam.load(path, image_size)
+        return orbslam.load(path, image_size)
     if fmt == "opencv":
-        return calib_opencv.load(path, right_path, image_size)
+        return opencv.load(path, right_path, image_size)
     if right_path is not None and fmt == "kalibr":
         raise CalibrationError("a Kalibr camchain holds both cameras; give no right_path", source=str(right_path))
     if fmt == "kalibr":
-        return calib_kalibr.load(path)
+        return kalibr.load(path)
     if right_path is None:
         raise CalibrationError("a ROS camera_info holds one camera: give the right camera's file too", source=str(path))
-    return calib_ros.load(path, right_path)
+    return ros.load(path, right_path)
 
 
 def save_rig(rig: StereoRig, path, fmt: str = "opencv", right_path=None) -> None:
@@ -116,8 +120,8 @@ def save_rig(rig: StereoRig, path, fmt: str = "opencv", right_path=None) -> None
     if (fmt == "ros") != (right_path is not None):
         raise ValueError("right_path is needed for, and only for, the 'ros' format")
     if fmt == "opencv":
-        calib_opencv.save(rig, path)
+        opencv.save(rig, path)
     elif fmt == "kalibr":
-        calib_kalibr.save(rig, path)
+        kalibr.save(rig, path)
     else:
-        calib_ros.save(rig, path, right_path)
+        ros.save(rig, path, right_path)

@@ -15,7 +15,7 @@ __all__ = ["shipped", "SHIPPED_DIRS"]
 
 #: folder name in the package -> the repository's folder it is copied from
 SHIPPED_DIRS = {"models": "models", "calib": "calib", "examples": "examples/data"}
-_REPO = Path(__file__).resolve().parent.parent
+_REPO = Path(__file__).resolve().parents[2]
 
 
 def shipped(folder: str, name: str = "") -> Path:

@@ -6,9 +6,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.body import FACING_ROTATION, facing_pose_and_points
-from f2f_track.camera import Camera
 from f2f_track.errors import GeometryError
+from f2f_track.geometry.body import FACING_ROTATION, facing_pose_and_points
+from f2f_track.geometry.camera import Camera
 from f2f_track.keypoints import NOSE_BRIDGE
 
 __all__ = ["Setpoint", "setpoint", "held_setpoint"]
@@ -54,7 +54,7 @@ def setpoint(shape_body, camera: Camera, standoff_m: float, anchor: str = "centr
     Raises
     ------
     ValueError
-        See :func:`f2f_track.body.facing_body2cam`.
+        See :func:`f2f_track.geometry.body.facing_body2cam`.
     """
     T, P = facing_pose_and_points(shape_body, standoff_m, anchor)
     return Setpoint(T, P, P[:, :2] / P[:, 2:], camera.project(P), P[:, 2].copy())

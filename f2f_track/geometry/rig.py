@@ -12,8 +12,8 @@ from functools import cached_property
 import cv2
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
+from f2f_track.geometry.camera import Camera
 
 __all__ = ["StereoRig", "Rectification"]
 

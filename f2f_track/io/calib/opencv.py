@@ -15,11 +15,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calib_common import field_context
+from f2f_track.geometry.camera import Camera
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.io.calib.common import field_context
 from f2f_track.io.outputs import atomic_path
-from f2f_track.rig import StereoRig
 
 __all__ = ["load", "save"]
 

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import logging
 
-from f2f_track.body import body_frame, check_standoff, invert_transform, transform_points
 from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
+from f2f_track.geometry.body import body_frame, check_standoff, invert_transform, transform_points
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.stereo import DEPTH_RANGE_M, triangulate_checked
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.keypoints import check_detections
-from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
-from f2f_track.stereo import DEPTH_RANGE_M, triangulate_checked
 
 __all__ = ["per_frame_setpoint"]
 
@@ -51,7 +51,7 @@ def per_frame_setpoint(
     anchor : {"centroid", "nose_bridge"}
         Which point of the body is put on the optical axis.
     max_epipolar_px, depth_range_m
-        Triangulation gates, see :func:`f2f_track.stereo.triangulate` (the epipolar gate scales
+        Triangulation gates, see :func:`f2f_track.geometry.stereo.triangulate` (the epipolar gate scales
         with the rig's focal length by default).
 
     Returns

@@ -9,7 +9,7 @@
 - **ORB-SLAM2**: ``Camera.fx, fy, cx, cy`` of the rectified images and ``Camera.bf`` (the
   baseline times fx, px m). With ``LEFT.K, D, R, P`` and ``RIGHT.*`` (the raw cameras and
   their rectification, as EuRoC's file) the raw cameras are used, the extrinsics recovered as
-  from a ROS camera_info pair (:func:`f2f_track.io.calib_ros.extrinsics_from_rectification`:
+  from a ROS camera_info pair (:func:`f2f_track.io.calib.ros.extrinsics_from_rectification`:
   ``b = -RIGHT.P[0, 3] / RIGHT.P[0, 0]``, ``R = RIGHT.R^T LEFT.R``, ``T = -RIGHT.R^T (b, 0,
   0)``); without them the
   rectified pinhole pair (``Camera.k*`` must then be zero: ORB-SLAM2 takes stereo images as
@@ -26,12 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.errors import CalibrationError
-from f2f_track.io.calib_common import field_context
-from f2f_track.io.calib_opencv import _read_matrix, _Storage
-from f2f_track.io.calib_ros import extrinsics_from_rectification
-from f2f_track.rig import StereoRig
+from f2f_track.geometry.camera import Camera
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.io.calib.common import field_context
+from f2f_track.io.calib.opencv import _read_matrix, _Storage
+from f2f_track.io.calib.ros import extrinsics_from_rectification
 
 __all__ = ["load", "looks_like_orbslam"]
 

@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from f2f_track.geometry.se3 import so3_exp
 from f2f_track.keypoints import NECK, NOSE_BRIDGE
-from f2f_track.se3 import so3_exp
 
 __all__ = [
     "mirror_rotation",

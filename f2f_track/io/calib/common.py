@@ -1,6 +1,6 @@
 """What every calibration reader shares: reading the file, parsing YAML safely, and naming the
 file and field in a validation error. The readers (``calib_*``) import this, never the dispatcher
-(:mod:`f2f_track.io.calibration`), so the dispatcher can import them without a cycle."""
+(:mod:`f2f_track.io.calib`), so the dispatcher can import them without a cycle."""
 
 from __future__ import annotations
 

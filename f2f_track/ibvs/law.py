@@ -12,8 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from f2f_track.camera import Camera
 from f2f_track.estimate import Estimate
+from f2f_track.geometry.camera import Camera
 
 __all__ = ["AXES", "interaction_matrix", "ibvs_twist", "IBVSCommand", "ibvs_command", "INTERACTIONS"]
 
@@ -126,7 +126,7 @@ def ibvs_command(estimate: Estimate, camera: Camera, gain: float = 0.5, interact
 
     ``features_px`` are undistorted through ``camera`` (the left camera); depths are the
     estimate's ``depth_m`` and ``setpoint_depth_m``, or those of ``setpoint`` (a
-    :class:`~f2f_track.setpoint.Setpoint`) where one is given instead of the estimate's. See
+    :class:`~f2f_track.ibvs.setpoint.Setpoint`) where one is given instead of the estimate's. See
     :func:`ibvs_twist` for the rest.
     """
     xy = camera.undistort(estimate.features_px)

@@ -14,8 +14,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from f2f_track.geometry.rig import StereoRig
 from f2f_track.keypoints import KEYPOINTS, N_KEYPOINTS, check_detections
-from f2f_track.rig import StereoRig
 
 __all__ = ["PointStatus", "StereoPoints", "triangulate", "triangulate_checked", "MAX_EPIPOLAR_RAD", "DEPTH_RANGE_M"]
 

@@ -16,14 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from f2f_track.body import body_frame, check_standoff, invert_transform, transform_points
 from f2f_track.errors import GeometryError, KeypointError
 from f2f_track.estimate import Estimate
 from f2f_track.gate import FrameGate
+from f2f_track.geometry.body import body_frame, check_standoff, invert_transform, transform_points
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.stereo import triangulate_checked
+from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.keypoints import N_KEYPOINTS
-from f2f_track.rig import StereoRig
-from f2f_track.setpoint import setpoint
-from f2f_track.stereo import triangulate_checked
 
 __all__ = ["KalmanConfig", "KalmanBaseline"]
 
