@@ -86,6 +86,6 @@ def test_no_import_cycles(graph):
 
 def test_the_graph_reader_sees_deferred_imports(tmp_path):
     """The checks above would pass vacuously if the reader missed imports inside functions."""
-    f = PACKAGE / "app" / "cli.py"
+    f = PACKAGE / "app" / "cli" / "bench_tracker.py"
     imported = _imports(f, {"f2f_track.app.bench"})
     assert "f2f_track.app.bench" in imported  # imported inside the bench command only

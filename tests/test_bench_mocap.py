@@ -59,9 +59,9 @@ def test_unavailable_seconds_per_status_after_the_first_second():
     assert s.availability == pytest.approx(1.0 - 5 / s.frames)  # the same frames as the availability
 
 
-def test_the_mocap_report_names_why_a_run_was_unavailable(capsys):
+def test_the_mocap_report_names_why_a_run_was_unavailable():
     from f2f_track.app.bench import MocapRow
-    from f2f_track.app.cli import _print_unavailable
+    from f2f_track.app.cli.bench_accuracy import unavailable_lines
     from f2f_track.app.evaluation import summarize
 
     low = summarize(_metrics(["tracking"] * 15 + ["lost"] * 3 + ["initializing"] * 2))
@@ -69,8 +69,7 @@ def test_the_mocap_report_names_why_a_run_was_unavailable(capsys):
     rows = [MocapRow("take_a", "side_on", 2.0, (low,), 1.0, {}, 1.0, {"lost": 0.3, "initializing": 0.2},
                      {"initializations": 2, "lost": 1, "mirror_flips": 0, "mirror_flips_refused": 0}),
             MocapRow("take_b", "side_on", 2.0, (full,), 1.0, {}, 1.0, {}, {"initializations": 1})]  # fmt: skip
-    _print_unavailable(rows)
-    out = capsys.readouterr().out
+    out = "\n".join(unavailable_lines(rows))
     assert "in 1 of 2 runs" in out
     assert "take_a" in out and "lost 0.3 s, initializing 0.2 s" in out and "2 init, 1 lost, 0/0 flips" in out
     assert "take_b" not in out

@@ -267,7 +267,7 @@ def test_import_dlc_of_multi_animal_labelled_data_keeps_images_and_writes_no_rig
 def test_progress_ends_at_the_total_and_writes_whole_lines_when_redirected():
     import io
 
-    from f2f_track.app.cli import _Progress
+    from f2f_track.app.progress import Progress as _Progress
 
     class Tty(io.StringIO):
         def isatty(self):

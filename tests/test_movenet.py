@@ -203,7 +203,7 @@ def test_bench_detector_scores_a_users_deeplabcut_labels(tmp_path, capsys, peopl
 def test_the_two_views_side_by_side_give_the_keypoints_of_one_after_the_other():
     import dataclasses
 
-    from f2f_track.app.cli import _load_rig
+    from f2f_track.app.cli.common import resolve_rig as _load_rig
     from f2f_track.sim.detector import DetectorModel
     from f2f_track.sim.scenarios import SCENARIOS, make_scenario
     from f2f_track.sim.scenes import scenario_frames

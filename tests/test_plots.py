@@ -35,7 +35,7 @@ def test_each_servo_run_has_its_own_line():
     differently, and the legend can tell them apart."""
     from types import SimpleNamespace
 
-    from f2f_track.app.cli import CAMERA_MOTIONS
+    from f2f_track.app.cli.common import CAMERA_MOTIONS
     from f2f_track.app.plots import servo_style
 
     runs = [SimpleNamespace(method=m, spec=SimpleNamespace(camera_motion="none"))

@@ -12,7 +12,8 @@ from f2f_track.estimate import Estimate
 from f2f_track.geometry.body import body_frame, invert_transform, transform_points
 from f2f_track.ibvs.setpoint import held_setpoint, setpoint
 from f2f_track.sim.poses import axis_rotation, canonical_body2cam
-from f2f_track.tracker import IBVSConfig, ibvs_damping, tracker_ibvs
+from f2f_track.tracker import IBVSConfig
+from f2f_track.tracker.control import ibvs_damping, tracker_ibvs
 
 
 def _estimate(rig, distance_m, yaw_deg, ambiguous=False, covariance=None):

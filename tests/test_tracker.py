@@ -282,11 +282,11 @@ def test_a_mirror_flip_the_frames_do_not_back_is_refused(paper_rig, monkeypatch)
     """A template that scores every frame for the mirror (as the survey's shape did for real
     bodies' own proportions) makes the tracker try the flip; the recent frames, solved afresh,
     fit the true turn better (or have no other), so the track goes on in the true turn."""
-    import f2f_track.tracker.core as core
+    import f2f_track.tracker.readout as readout
 
     spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0, yaw=lambda t: 0.6 + 0.0 * t)
     sc = make_scenario(spec, paper_rig, DetectorModel(sigma_px=2.0), seed=1)  # turned 34 degrees
-    monkeypatch.setattr(core, "mirror_evidence", lambda *args: -10.0)
+    monkeypatch.setattr(readout, "mirror_evidence", lambda *args: -10.0)
     tracker = Tracker(paper_rig, sigma_px=2.0)
     est = _run(tracker, sc)
     assert tracker.stats["mirror_flips_refused"] >= 10 and tracker.stats["initializations"] <= 2
@@ -303,7 +303,7 @@ def test_a_mirror_flip_waits_for_a_frame_it_can_compare_on(paper_rig, monkeypatc
     frames gathered)."""
     import itertools
 
-    import f2f_track.tracker.core as core
+    import f2f_track.tracker.readout as readout
 
     spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=8.0, yaw=lambda t: 0.6 + 0.0 * t)
     sc = make_scenario(spec, paper_rig, DetectorModel(sigma_px=2.0), seed=1)
@@ -311,7 +311,7 @@ def test_a_mirror_flip_waits_for_a_frame_it_can_compare_on(paper_rig, monkeypatc
     late = np.flatnonzero(sc.t_s >= 3.0)
     right[late[1::2], 3:] = np.nan  # the right shoulder and both hips on every other frame
     scored = itertools.count()  # the evidence is scored every third frame: the first 10 after ~2 s
-    monkeypatch.setattr(core, "mirror_evidence", lambda *args: -10.0 if next(scored) >= 10 else 0.0)
+    monkeypatch.setattr(readout, "mirror_evidence", lambda *args: -10.0 if next(scored) >= 10 else 0.0)
     tracker = Tracker(paper_rig, sigma_px=2.0)
     est = [tracker.update(t, sc.left[j], right[j]) for j, t in enumerate(sc.t_s)]
     assert tracker.stats["mirror_flips"] == 0 and tracker.stats["initializations"] == 1  # no blind restart

@@ -112,7 +112,7 @@ def track_images(frames, rig: StereoRig, detector, log_path, tracker: Tracker | 
                                      f"{rig.size[0]}x{rig.size[1]}")  # fmt: skip
             left, right = detector.stereo(frame.left, frame.right)
             est = tracker.update(frame.t_s, left, right)
-            command = tracker.command(est)
+            command = tracker.ibvs(est)
             log.write(frame.t_s, left, right, images=frame.source, estimate=est, command=command, with_estimate=True)
             if result_bag is not None:
                 t_ns = frame.stamp_ns if frame.stamp_ns is not None else int(round(frame.t_s * 1e9))

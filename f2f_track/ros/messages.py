@@ -333,6 +333,6 @@ class NodeCore:
         if est is not None and est.status == "lost":
             est = None
         self.stats["estimates"] += est is not None
-        command = self.tracker.command(est)
+        command = self.tracker.ibvs(est)
         self._last_command = None if command is None else (t_ns / 1e9, command.twist)
         return result_messages(self.types, t_ns, est, command, self.frames)

@@ -257,11 +257,13 @@ def _safe_twist(est: Estimate | None, rig: StereoRig, spec: ServoSpec, ibvs) -> 
     if est is None or est.status in spec.hold_statuses:
         return np.zeros(6)
     try:
-        twist = ibvs(est).twist if ibvs is not None else ibvs_command(est, rig.left, spec.ibvs_gain).twist
+        command = ibvs(est) if ibvs is not None else ibvs_command(est, rig.left, spec.ibvs_gain)
     except (ValueError, F2FError) as exc:
         log.debug("t=%.3f s: no IBVS command (%s)", est.t_s, exc)
         return np.zeros(6)
-    return twist if np.isfinite(twist).all() else np.zeros(6)
+    if command is None:  # the tracker's: none for this estimate
+        return np.zeros(6)
+    return command.twist if np.isfinite(command.twist).all() else np.zeros(6)
 
 
 def _make(method: str, rig: StereoRig, spec: ServoSpec, keypoint_model=None, **config):

@@ -19,9 +19,14 @@ far ones dropped); after, a mirror test checks the estimated turn against its mi
 the published body frame computed from the estimated shape, so ``body2cam`` means exactly what it
 means for :func:`f2f_track.per_frame_setpoint`. See docs/conventions.md and docs/tracker.md.
 
-The parts: :mod:`.config` (settings), :mod:`.state` (per-track state, learned shape),
-:mod:`.association`, :mod:`.builders` (factors), :mod:`.init`, :mod:`.history`,
-:mod:`.control` (the IBVS command), :mod:`.core` (the loop).
+The parts, in the order a frame meets them: :mod:`.core` (the :class:`Tracker` and its loop),
+:mod:`.config` (settings), :mod:`.camera_motion` (the camera's motion given with each call),
+:mod:`.lifecycle` (acquisition, track, loss, the mirror flip's candidate), :mod:`.track` (one
+track's state and per-frame steps), :mod:`.association`, :mod:`.builders` (factors),
+:mod:`.geometry` (the rig as the graph sees it, pixel noise), :mod:`.init` (a track from a
+window of frames), :mod:`.readout` (the estimate), :mod:`.mirror` (the turn against its mirror),
+:mod:`.history` (for the batch solution), :mod:`.control` (the tracker's IBVS law),
+:mod:`.state` (the small named types and what outlives a track).
 """
 
 from f2f_track.tracker.config import (
@@ -35,7 +40,6 @@ from f2f_track.tracker.config import (
     SmootherConfig,
     TrackerConfig,
 )
-from f2f_track.tracker.control import ibvs_damping, tracker_ibvs
 from f2f_track.tracker.core import Tracker
 from f2f_track.tracker.geometry import pose_adjoint
 
@@ -50,7 +54,5 @@ __all__ = [
     "LifecycleConfig",
     "MirrorConfig",
     "IBVSConfig",
-    "ibvs_damping",
-    "tracker_ibvs",
     "pose_adjoint",
 ]

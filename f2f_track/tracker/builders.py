@@ -1,7 +1,8 @@
 """Factor builders: pure functions of the settings, the geometry and the values they are given.
 
-Keys: :mod:`f2f_track.graph.keys`; noise models: :mod:`f2f_track.graph.noise`. A camera motion
-here is ``(cam2prevcam as gtsam.Pose3, covariance (6, 6) rotation first)`` or None.
+Keys: :mod:`f2f_track.graph.keys`; noise models: :mod:`f2f_track.graph.noise`. A frame is a
+:class:`~f2f_track.tracker.state.FrameRef` ``(i, t_s)``; a camera motion a
+:class:`~f2f_track.tracker.state.CameraStep` (``cam2prevcam``, covariance rotation first) or None.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from f2f_track.graph import factors, keys, noise
 from f2f_track.keypoints import LEFT_HIP, N_KEYPOINTS, NECK, NOSE_BRIDGE, RIGHT_HIP, RIGHT_SHOULDER
 from f2f_track.tracker.config import MotionConfig, ShapeConfig
 from f2f_track.tracker.geometry import PixelNoise, RectifiedGeometry
+from f2f_track.tracker.state import CameraStep, FrameRef
 
 __all__ = [
     "GAUGE_SIGMA_M",
@@ -39,9 +41,9 @@ def keypoint_key(k: int, i: int, epoch: int) -> int:
     return keys.head(i) if k == NOSE_BRIDGE else keys.landmark(epoch, k)
 
 
-def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float], X: gtsam.Pose3,
-                  before: tuple[int, float] | None = None, lin=None, motions=(None, None)):  # fmt: skip
-    """The motion prior from frame ``a`` to frame ``b`` (``(i, t_s)`` each).
+def motion_factor(cfg: MotionConfig, a: FrameRef, b: FrameRef, X: gtsam.Pose3, before: FrameRef | None = None,
+                  lin=None, motions: tuple[CameraStep | None, CameraStep | None] = (None, None)):  # fmt: skip
+    """The motion prior from frame ``a`` to frame ``b``.
 
     A random walk; for constant velocity, a bounded relative velocity over the first interval of
     a track (``before`` None), else the second difference over ``before, a, b`` linearised at the
@@ -52,8 +54,7 @@ def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float],
     the second interval's is known, the second-difference factor also carries
     :func:`slow_diver_factor`'s prior (one linearised factor instead of two).
     """
-    (ia, ta), (ib, tb) = a, b
-    dt = tb - ta
+    dt = b.t_s - a.t_s
     D1, D2 = motions
     if cfg.motion_model == "random_walk" or before is None:
         if cfg.motion_model == "random_walk":
@@ -61,37 +62,38 @@ def motion_factor(cfg: MotionConfig, a: tuple[int, float], b: tuple[int, float],
             sigmas = cfg.body_rot_sigma_rad_per_sqrt_s * root, cfg.body_trans_sigma_m_per_sqrt_s * root
         else:
             sigmas = cfg.init_rot_speed_rad_per_s * dt, cfg.init_trans_speed_m_per_s * dt
-        model = noise.pose_random_walk(*sigmas, X.inverse().AdjointMap(), None if D2 is None else D2[1])
-        measured = gtsam.Pose3() if D2 is None else D2[0]
-        return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), measured, model)
-    i0, t0 = before
-    dts = (ta - t0, dt)
+        model = noise.pose_random_walk(*sigmas, X.inverse().AdjointMap(), None if D2 is None else D2.covariance)
+        measured = gtsam.Pose3() if D2 is None else D2.cam2prevcam
+        return gtsam.BetweenFactorPose3(keys.pose(a.i), keys.pose(b.i), measured, model)
+    dts = (a.t_s - before.t_s, dt)
     if D1 is not None and D2 is not None:  # the diver's own motion
         accel = cfg.diver_rot_accel_rad_per_s2, cfg.diver_trans_accel_m_per_s2
     else:  # the relative motion, the camera's included
         accel = cfg.body_rot_accel_rad_per_s2, cfg.body_trans_accel_m_per_s2
-    poses_of = tuple(None if D is None else D[0] for D in (D1, D2))
+    poses_of = tuple(None if D is None else D.cam2prevcam for D in (D1, D2))
+    cov1 = None if D1 is None else D1.covariance
     slow = None
     if D2 is None:
-        W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, None if D1 is None else D1[1], None)
+        W = noise.twist_change_whitener(*accel, X.AdjointMap(), *dts, cov1, None)
     else:  # the diver's motion is slow too: slow_diver_factor's prior, here in the same factor
-        W, slow = noise.motion_whiteners(*accel, X.inverse().AdjointMap(), *dts, None if D1 is None else D1[1], D2[1],
+        W, slow = noise.motion_whiteners(*accel, X.inverse().AdjointMap(), *dts, cov1, D2.covariance,
                                          cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt)  # fmt: skip
-    return factors.second_difference_factor((keys.pose(i0), keys.pose(ia), keys.pose(ib)), lin, dts, W, poses_of,
-                                            slow)  # fmt: skip
+    return factors.second_difference_factor((keys.pose(before.i), keys.pose(a.i), keys.pose(b.i)), lin, dts, W,
+                                            poses_of, slow)  # fmt: skip
 
 
-def slow_diver_factor(cfg: MotionConfig, ia: int, ib: int, dt: float, X: gtsam.Pose3, motion) -> gtsam.NonlinearFactor:
+def slow_diver_factor(cfg: MotionConfig, ia: int, ib: int, dt: float, X: gtsam.Pose3, motion: CameraStep
+                      ) -> gtsam.NonlinearFactor:  # fmt: skip
     """With the camera's motion known, the diver's own motion over one interval is small:
     ``x(ib) ~ x(ia) * cam2prevcam``, spread by the diver's speed over ``dt`` (body axes, mapped
     into the camera pose's tangent at ``X``) and the motion's own covariance."""
     model = noise.pose_random_walk(cfg.diver_rate_rad_per_s * dt, cfg.diver_speed_m_per_s * dt,
-                                   X.inverse().AdjointMap(), motion[1])  # fmt: skip
-    return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), motion[0], model)
+                                   X.inverse().AdjointMap(), motion.covariance)  # fmt: skip
+    return gtsam.BetweenFactorPose3(keys.pose(ia), keys.pose(ib), motion.cam2prevcam, model)
 
 
-def init_motion_graph(cfg: MotionConfig, poses: list[tuple[int, float]], chain: list[gtsam.Pose3], motions: list
-                      ) -> gtsam.NonlinearFactorGraph:  # fmt: skip
+def init_motion_graph(cfg: MotionConfig, poses: list[FrameRef], chain: list[gtsam.Pose3],
+                      motions: list[CameraStep | None]) -> gtsam.NonlinearFactorGraph:  # fmt: skip
     """The motion factors of the initialisation window, linearised at ``chain`` (the candidate
     pose moved by the camera's motion where known: the diver at rest). A linearised prior must
     be made per candidate (they differ by up to 180 degrees). Without the constant-velocity prior
@@ -104,15 +106,15 @@ def init_motion_graph(cfg: MotionConfig, poses: list[tuple[int, float]], chain: 
         pair = (motions[n - 1] if n >= 2 else None, motions[n])
         g.add(motion_factor(cfg, poses[n - 1], poses[n], chain[n - 1], before, lin, pair))
         if motions[n] is not None and (before is None or cfg.motion_model == "random_walk"):
-            dt = poses[n][1] - poses[n - 1][1]
-            g.add(slow_diver_factor(cfg, poses[n - 1][0], poses[n][0], dt, chain[n - 1], motions[n]))
+            dt = poses[n].t_s - poses[n - 1].t_s
+            g.add(slow_diver_factor(cfg, poses[n - 1].i, poses[n].i, dt, chain[n - 1], motions[n]))
     return g
 
 
-def head_factor(cfg: ShapeConfig, last: tuple[int, float], i: int, t_s: float) -> gtsam.NonlinearFactor:
-    """The nose bridge of frame i, a random walk from frame ``last``'s (``(i, t_s)``)."""
-    sigma = cfg.head_drift_m_per_sqrt_s * np.sqrt(t_s - last[1]) + 1e-6
-    return gtsam.BetweenFactorPoint3(keys.head(last[0]), keys.head(i), np.zeros(3), noise.point_random_walk(sigma))
+def head_factor(cfg: ShapeConfig, last: FrameRef, i: int, t_s: float) -> gtsam.NonlinearFactor:
+    """The nose bridge of frame i, a random walk from frame ``last``'s."""
+    sigma = cfg.head_drift_m_per_sqrt_s * np.sqrt(t_s - last.t_s) + 1e-6
+    return gtsam.BetweenFactorPoint3(keys.head(last.i), keys.head(i), np.zeros(3), noise.point_random_walk(sigma))
 
 
 def measurement_factors(geo: RectifiedGeometry, pixel_noise: PixelNoise, i: int, epoch: int, pts, left: np.ndarray,

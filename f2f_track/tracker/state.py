@@ -1,23 +1,69 @@
-"""What the tracker remembers: the per-track state (a new one on every reset or loss), the
-learned shape that outlives a track, and the key allocator that outlives both.
+"""What the tracker remembers beyond one track, and the small named types its parts pass.
 
-The model frame (``camL2model`` poses, landmark coordinates) is the gauge of docs/tracker.md.
+Each piece of state has one owner: the :class:`~f2f_track.tracker.Tracker` owns the lifecycle
+(an :class:`~f2f_track.tracker.lifecycle.Acquisition` or a :class:`~f2f_track.tracker.track.Track`),
+the :class:`ShapeMemory` and the :class:`KeyCounter`; a track owns its smoother and estimates.
+The model frame (``camL2model`` poses, landmark coordinates) is the gauge of docs/model.md.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import gtsam
 import numpy as np
 
+from f2f_track.anthropometry import RatioPrior
 from f2f_track.estimate import Estimate
-from f2f_track.graph.smoother import BlockFixedLagSmoother
-from f2f_track.motion import MotionAccumulator
+from f2f_track.gate import Frame
+from f2f_track.geometry.rig import StereoRig
+from f2f_track.geometry.stereo import StereoPoints
+from f2f_track.motion import CameraMotion
 from f2f_track.tracker.config import TrackerConfig
-from f2f_track.tracker.mirror import MirrorTest
+from f2f_track.tracker.geometry import PixelNoise, RectifiedGeometry
 
-__all__ = ["TrackState", "ShapeMemory", "KeyCounter", "new_track"]
+__all__ = ["TrackModel", "FrameRef", "CameraStep", "KeptFrame", "KeyCounter", "ShapeMemory"]
+
+
+class TrackModel(NamedTuple):
+    """What a track is solved with, fixed for the tracker's life: the settings, the rig and its
+    rectified geometry, the pixel noise models, the survey's ratio priors and mean shape."""
+
+    config: TrackerConfig
+    rig: StereoRig
+    geo: RectifiedGeometry
+    pixel_noise: PixelNoise
+    ratios: tuple[RatioPrior, ...]
+    survey_shape: np.ndarray
+
+
+class FrameRef(NamedTuple):
+    """A frame of a track: its pose index ``i`` (:func:`f2f_track.graph.keys.pose`) and time."""
+
+    i: int
+    t_s: float
+
+
+class CameraStep(NamedTuple):
+    """The left camera's motion over one interval as the factors take it: ``cam2prevcam`` and its
+    ``covariance`` (6, 6), rotation first (:mod:`f2f_track.motion`)."""
+
+    cam2prevcam: gtsam.Pose3
+    covariance: np.ndarray
+
+    @classmethod
+    def of(cls, motion: CameraMotion | None) -> CameraStep | None:
+        return None if motion is None else cls(gtsam.Pose3(motion.cam2prevcam), motion.covariance)
+
+
+class KeptFrame(NamedTuple):
+    """A frame kept to (re)initialise from: the gated frame, its triangulation, and the camera's
+    motion since the kept frame before it (None: unknown, or the first)."""
+
+    frame: Frame
+    points: StereoPoints
+    motion: CameraStep | None
 
 
 @dataclass
@@ -40,54 +86,8 @@ class KeyCounter:
 @dataclass
 class ShapeMemory:
     """The body shape learned by the last track (body frame, (6, 3)) and its last estimate: a
-    lost track is re-acquired with them. Cleared by :meth:`Tracker.reset` and when the mirror
-    test finds the track in the mirrored turn (its shape was learned there)."""
+    lost track is re-acquired with them. Cleared by :meth:`Tracker.reset` and when a mirror flip
+    is committed (the shape was learned in the mirrored turn)."""
 
     learned: np.ndarray | None = None
     last_estimate: Estimate | None = None
-
-
-@dataclass
-class TrackState:
-    """One track, from its initialisation window to its loss. All poses ``camL2model``."""
-
-    smoother: BlockFixedLagSmoother
-    mirror: MirrorTest
-    initialized: bool = False
-    pose: gtsam.Pose3 | None = None  # the latest frame's
-    pose_before: gtsam.Pose3 | None = None  # the one before, as estimated with it
-    velocity: np.ndarray = field(default_factory=lambda: np.zeros(6))  # the diver's twist seen from the camera, /s
-    prev: tuple[int, float] | None = None  # (i, t_s) of the frame before the last
-    last: tuple[int, float] | None = None  # (i, t_s) of the last frame
-    landmarks: np.ndarray | None = None  # (6, 3) the current epoch's, model frame
-    scale: float = 1.0
-    epoch: int = -1
-    epoch_t: float | None = None
-    init_t: float | None = None
-    last_measured_t: float | None = None
-    # (frame, triangulation, camera motion since the previous buffered frame or None)
-    init_buffer: list = field(default_factory=list)
-    init_motion: MotionAccumulator = field(default_factory=lambda: _known_accumulator(False))
-    stamp_scale: tuple[int, float] | None = None
-    prediction: tuple[tuple[float, int | None], gtsam.Pose3] | None = None
-    motion_last: tuple | None = None  # the camera's motion over the last interval (Pose3, covariance)
-    mirror_frames: int = 0
-    accel_scale: float = 1.0  # the motion prior's accelerations, times the configured ones
-    motion_factors: list = field(default_factory=list)  # the latest second-difference factors
-    # the last init_window_s of used frames, (frame, triangulation, camera motion from the one before)
-    recent: list = field(default_factory=list)
-
-
-def _known_accumulator(known: bool) -> MotionAccumulator:
-    acc = MotionAccumulator()
-    acc.reset(known=known)
-    return acc
-
-
-def new_track(config: TrackerConfig) -> TrackState:
-    """A fresh track with its own smoother and mirror test."""
-    sm = config.smoother
-    return TrackState(
-        smoother=BlockFixedLagSmoother(sm.lag_s, sm.block_s, sm.relinearize_threshold),
-        mirror=MirrorTest(config.mirror),
-    )

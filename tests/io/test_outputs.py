@@ -99,12 +99,12 @@ def test_import_dlc_refuses_an_output_that_is_an_input(tmp_path, capsys):
 
 
 def test_ctrl_c_is_one_line_and_exit_130(monkeypatch, capsys, tmp_path):
-    import f2f_track.app.cli as cli
+    import f2f_track.app.cli.simulate as simulate
 
     def interrupted(args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_simulate", interrupted)
+    monkeypatch.setattr(simulate, "run", interrupted)
     assert main(["simulate", "--out", str(tmp_path)]) == 130
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("f2f-track: interrupted")
