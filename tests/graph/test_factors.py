@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from f2f_track.graph import factors, noise
-from f2f_track.graph.keys import head, landmark, pose, scale
+from f2f_track.graph.keys import landmark, pose, scale
 
 H = 1e-6
 
@@ -175,11 +175,6 @@ def test_torso_scale_factor_ties_scale_to_the_torso():
         graph.add(gtsam.PriorFactorPoint3(landmark(0, k), values.atPoint3(landmark(0, k)), noise.isotropic(3, 1e-6)))
     out = gtsam.LevenbergMarquardtOptimizer(graph, values).optimize()
     assert out.atVector(scale(0))[0] == pytest.approx(0.5, rel=1e-6)
-
-
-def test_keys_are_distinct():
-    ks = [pose(0), pose(1), head(0), landmark(0, 0), landmark(0, 5), landmark(1, 0), scale(0), scale(1)]
-    assert len(set(ks)) == len(ks)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

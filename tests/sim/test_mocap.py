@@ -4,7 +4,6 @@ Assumptions: BVH Y up, the subject facing +Z at rest; our frames y down (docs/co
 keypoints in KEYPOINTS order.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,9 +15,10 @@ from f2f_track.metrics import rotation_error_deg
 from f2f_track.sim.mocap import JointMap, mocap_scenario, place_take, resolve_joints, take_keypoints
 from f2f_track.sim.poses import CANONICAL_POSES
 
+from ..conftest import REPO
 from ..io.test_bvh import TINY, _rows
 
-MOCAP = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "mocap"
+MOCAP = REPO.parent / "shared" / "data" / "mocap"
 
 
 def test_joints_by_role_and_the_nose_in_the_head_frame():

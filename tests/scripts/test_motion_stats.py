@@ -6,7 +6,7 @@ import numpy as np
 
 from f2f_track.geometry.se3 import so3_exp
 
-from .conftest import REPO
+from ..conftest import REPO
 
 _spec = importlib.util.spec_from_file_location("motion_stats", REPO / "scripts" / "motion_stats.py")
 motion_stats = importlib.util.module_from_spec(_spec)

@@ -21,6 +21,8 @@ from f2f_track.detect import ModelCard, card_path, decode, load_detector  # noqa
 from f2f_track.errors import DetectorError  # noqa: E402
 from f2f_track.keypoints import KEYPOINTS  # noqa: E402
 
+from ..conftest import REPO  # noqa: E402
+
 STRIDE = 8
 
 
@@ -217,11 +219,10 @@ def test_onnxruntime_is_not_imported_with_the_package():
 def test_the_shipped_model_finds_rendered_divers(paper_rig):
     """A regression guard on models/f2f_diver_small.onnx: held-out renders (seed 2024, not used
     in training) are detected within its card's accuracy, give or take the small sample."""
-    from pathlib import Path
 
     from f2f_track.sim.scenes import random_scene, render_scene
 
-    model = Path(__file__).resolve().parent.parent / "models" / "f2f_diver_small.onnx"
+    model = REPO / "models" / "f2f_diver_small.onnx"
     det = load_detector(model)
     assert "FAILS ON REAL PHOTOS" in det.card.description and "render" in det.card.description  # it says what it is
     rng = np.random.default_rng(2024)

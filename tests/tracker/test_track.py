@@ -3,7 +3,6 @@ dive exactly as it was and loosens for a real body's motion, where the fixed pri
 torso stretch along the line of sight (docs/tracker.md)."""
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +13,9 @@ from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 from f2f_track.tracker.config import MotionConfig, TrackerConfig
 
-MOCAP = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mocap"
+from ..conftest import REPO
+
+MOCAP = REPO.parent / "shared" / "data" / "mocap"
 
 
 def _run(rig, sc, **config):

@@ -5,7 +5,7 @@ import pytest
 
 from f2f_track import per_frame_setpoint
 from f2f_track.anthropometry import mean_shape
-from f2f_track.baselines.kalman import KalmanBaseline
+from f2f_track.baselines.kalman import KalmanBaseline, KalmanConfig
 from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.metrics import summed_setpoint_error_px
 from f2f_track.sim.frames import add_pixel_noise, project_stereo, sway_sequence
@@ -81,3 +81,15 @@ def test_huge_and_odd_timestamps_are_rejected_not_raised(paper_rig):
     for t in (1e308, 10**400, float("nan"), "x"):
         assert kf.update(t, good, good) is None
     assert sum(kf.gate.rejected.values()) == 4
+
+
+def test_the_kalman_depth_variance_is_the_stereo_formula(paper_rig):
+    """Z = f B / d, so sigma_Z = Z^2 / (f B) sigma_d with sigma_d = sqrt(2) sigma_px."""
+    kb = KalmanBaseline(paper_rig, KalmanConfig(sigma_px=2.0))
+    rect = paper_rig.rectification
+    Z = 3.0
+    P = rect.R1.T @ np.array([0.0, 0.0, Z])  # on the rectified optical axis
+    C = rect.R1 @ kb._measurement_cov(P) @ rect.R1.T
+    sigma_z = Z**2 / (rect.f_px * rect.baseline_m) * np.sqrt(2.0) * 2.0
+    assert np.sqrt(C[2, 2]) == pytest.approx(sigma_z, rel=1e-9)
+    assert np.sqrt(C[0, 0]) == pytest.approx(Z * 2.0 / rect.f_px, rel=1e-9)  # lateral: Z sigma / f

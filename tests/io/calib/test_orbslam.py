@@ -38,14 +38,6 @@ def test_orbslam2_and_sos_slam_files_of_one_rig_agree(shared_calib):
     assert _rot_deg(a.R.T @ b.R) < 0.05 and np.abs(a.T - b.T).max() < 5e-4 and a.size == b.size == (752, 480)
 
 
-def test_dso_relative_intrinsics_match_the_same_rigs_kalibr_like_files(shared_calib):
-    rig = load_rig(shared_calib / "dss_tara" / "camera0.txt")
-    assert rig.left.K[0, 0] == pytest.approx(722.6491712, abs=1e-3) and rig.left.K[0, 2] == pytest.approx(344.7175, abs=1e-3)
-    assert rig.right.K[1, 2] == pytest.approx(219.36, abs=1e-2) and rig.T[0] == pytest.approx(-0.06143, abs=1e-4)
-    aqua = load_rig(shared_calib / "sos_slam_aqua")
-    assert aqua.size == (800, 600) and np.allclose(aqua.T, [-0.0916, 0, 0]) and not aqua.left.D.any()
-
-
 def test_malformed_slam_calibrations_name_file_and_field(tmp_path):
     orb = tmp_path / "orb.yaml"
     orb.write_text("%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 500.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n"

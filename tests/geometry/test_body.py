@@ -21,7 +21,6 @@ from f2f_track.geometry.body import (
     kabsch,
     transform_points,
 )
-from f2f_track.ibvs.setpoint import setpoint
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 
 
@@ -77,28 +76,6 @@ def test_degenerate_torso_raises():
         body_frame(P)
     with pytest.raises(KeypointError, match="not finite"):
         body_frame(np.full((6, 3), np.nan))
-
-
-@pytest.mark.parametrize("anchor", ["centroid", "nose_bridge"])
-def test_setpoint_places_anchor_on_axis(paper_rig, anchor):
-    shape = mean_shape()
-    sp = setpoint(shape, paper_rig.left, 2.0, anchor)
-    on_axis = sp.P_cam.mean(axis=0) if anchor == "centroid" else sp.P_cam[0]
-    np.testing.assert_allclose(on_axis, [0, 0, 2.0], atol=1e-12)
-    np.testing.assert_allclose(sp.body2cam[:3, :3], FACING_ROTATION)
-    # the body keeps its own scale: pairwise distances are the shape's
-    d = lambda P: np.linalg.norm(P[:, None] - P[None], axis=2)  # noqa: E731
-    np.testing.assert_allclose(d(sp.P_cam), d(shape), atol=1e-12)
-    np.testing.assert_allclose(sp.norm, sp.P_cam[:, :2] / sp.P_cam[:, 2:], atol=1e-15)
-    np.testing.assert_allclose(paper_rig.left.undistort(sp.px), sp.norm, atol=1e-12)
-    # left shoulder appears on the image's right when the diver faces the camera
-    assert sp.px[2, 0] > sp.px[3, 0] and sp.px[0, 1] < sp.px[4, 1]
-
-
-@pytest.mark.parametrize("standoff_m", [0.0, -1.0, np.nan, 0.05])
-def test_setpoint_rejects_bad_standoff(standoff_m):
-    with pytest.raises(ValueError, match="standoff_m"):
-        facing_body2cam(mean_shape(), standoff_m)
 
 
 def test_invert_transform(rng):

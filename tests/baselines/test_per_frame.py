@@ -80,3 +80,11 @@ def test_absurd_depth_gives_none_not_an_exception(paper_rig):
     right[0] = project_stereo(paper_rig, P_near)[1][0]
     assert per_frame_setpoint(paper_rig, left, right, standoff_m=5.0) is not None
     assert per_frame_setpoint(paper_rig, left, right, depth_range_m=(0.2, 30.0)) is None
+
+
+def test_the_per_frame_features_are_the_left_images(paper_rig):
+    P = setpoint(mean_shape(), paper_rig.left, 2.5).P_cam
+    left, right = project_stereo(paper_rig, P)
+    est = per_frame_setpoint(paper_rig, left, right)
+    np.testing.assert_allclose(est.features_px, left[:, :2])
+    assert not np.allclose(est.features_px, right[:, :2])

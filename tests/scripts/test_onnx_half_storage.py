@@ -5,7 +5,7 @@ import importlib.util
 import numpy as np
 import pytest
 
-from .conftest import REPO
+from ..conftest import REPO
 
 onnx = pytest.importorskip("onnx")
 _spec = importlib.util.spec_from_file_location("onnx_half_storage", REPO / "scripts" / "onnx_half_storage.py")

@@ -1,0 +1,48 @@
+"""One test per formula that would fail if a sign, an index, an order or a square root were
+wrong: the ones a mutation campaign (issue 12) found no test for.
+
+Assumptions: conventions of docs/conventions.md (rotation before translation in covariances,
+left optical frame, likelihood-weighted pixel noise sigma / likelihood**power).
+"""
+
+import numpy as np
+import pytest
+
+from f2f_track.anthropometry import mean_shape
+from f2f_track.geometry.body import (
+    FACING_ROTATION,
+    facing_body2cam,  # fmt: skip
+)
+from f2f_track.ibvs.setpoint import setpoint
+
+
+def test_the_setpoint_keeps_each_keypoints_own_depth(paper_rig):
+    shape = mean_shape()
+    sp = setpoint(shape, paper_rig.left, 2.0)
+    np.testing.assert_array_equal(sp.depth_m, sp.P_cam[:, 2])
+    assert sp.depth_m.mean() == pytest.approx(2.0)  # the centroid at the standoff
+    # facing the camera, the chest's normal (body +z) points back along the optical axis
+    np.testing.assert_allclose(sp.depth_m - 2.0, -(shape[:, 2] - shape[:, 2].mean()), atol=1e-12)
+    assert np.ptp(sp.depth_m) > 0.05
+
+
+@pytest.mark.parametrize("anchor", ["centroid", "nose_bridge"])
+def test_setpoint_places_anchor_on_axis(paper_rig, anchor):
+    shape = mean_shape()
+    sp = setpoint(shape, paper_rig.left, 2.0, anchor)
+    on_axis = sp.P_cam.mean(axis=0) if anchor == "centroid" else sp.P_cam[0]
+    np.testing.assert_allclose(on_axis, [0, 0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(sp.body2cam[:3, :3], FACING_ROTATION)
+    # the body keeps its own scale: pairwise distances are the shape's
+    d = lambda P: np.linalg.norm(P[:, None] - P[None], axis=2)  # noqa: E731
+    np.testing.assert_allclose(d(sp.P_cam), d(shape), atol=1e-12)
+    np.testing.assert_allclose(sp.norm, sp.P_cam[:, :2] / sp.P_cam[:, 2:], atol=1e-15)
+    np.testing.assert_allclose(paper_rig.left.undistort(sp.px), sp.norm, atol=1e-12)
+    # left shoulder appears on the image's right when the diver faces the camera
+    assert sp.px[2, 0] > sp.px[3, 0] and sp.px[0, 1] < sp.px[4, 1]
+
+
+@pytest.mark.parametrize("standoff_m", [0.0, -1.0, np.nan, 0.05])
+def test_setpoint_rejects_bad_standoff(standoff_m):
+    with pytest.raises(ValueError, match="standoff_m"):
+        facing_body2cam(mean_shape(), standoff_m)
