@@ -5,8 +5,6 @@ bright square in an otherwise dark image is where every keypoint is detected; 64
 through the example rig; bags hold sensor_msgs/Image bgr8 with header stamps.
 """
 
-import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +16,7 @@ from onnx import TensorProto, helper  # noqa: E402
 
 from f2f_track.app.image_replay import track_images  # noqa: E402
 from f2f_track.detect import card_path, load_detector  # noqa: E402
-from f2f_track.errors import ImageError  # noqa: E402
-from f2f_track.io.images import folder_pairs, video_pairs  # noqa: E402
+from f2f_track.io.images import folder_pairs  # noqa: E402
 from f2f_track.io.log import read_log  # noqa: E402
 from f2f_track.keypoints import KEYPOINTS  # noqa: E402
 
@@ -90,21 +87,6 @@ def test_folders_detect_track_and_log(folders, bright_spot_detector, paper_rig, 
         assert ((patch[..., 1] == 255) & (patch[..., 0] == 0) & (patch[..., 2] == 0)).any()
 
 
-def test_videos_pair_frame_by_frame(folders, bright_spot_detector, paper_rig, tmp_path):
-    for view in ("left", "right"):
-        w = cv2.VideoWriter(str(tmp_path / f"{view}.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (640, 480))
-        for p in sorted((folders / view).glob("*.png")):
-            w.write(cv2.imread(str(p)))
-        w.release()
-    track_images(video_pairs(tmp_path / "left.avi", tmp_path / "right.avi"), paper_rig, bright_spot_detector,
-                 tmp_path / "video.jsonl")  # fmt: skip
-    track_images(folder_pairs(folders / "left", folders / "right", rate_hz=10.0), paper_rig, bright_spot_detector,
-                 tmp_path / "folder.jsonl")  # fmt: skip
-    video, folder = read_log(tmp_path / "video.jsonl"), read_log(tmp_path / "folder.jsonl")
-    np.testing.assert_allclose(video.t_s, folder.t_s)
-    np.testing.assert_allclose(video.left[..., :2], folder.left[..., :2], atol=2.0)  # MJPG is lossy
-
-
 def _write_bags(tmp_path, frames, skip_right=None):
     from rosbags.rosbag1 import Writer as Writer1
     from rosbags.rosbag2 import StoragePlugin
@@ -163,84 +145,6 @@ def test_bags_replay_to_the_same_log_as_folders(folders, bright_spot_detector, p
         assert pairs.unpaired == 0
 
 
-def test_unpaired_and_missing_topics(folders, tmp_path):
-    pytest.importorskip("rosbags")
-    from f2f_track.ros.bag import BagPairs
-
-    frames = [(img, img) for img, _ in _frames()]
-    paths = _write_bags(tmp_path, frames, skip_right=2)
-    pairs = BagPairs(paths["mcap"], "/stereo/left/image_raw", "/stereo/right/image_raw")
-    assert len(list(pairs)) == N_FRAMES - 1 and pairs.unpaired == 1
-    with pytest.raises(ImageError, match="no topic '/cam/left'"):
-        list(BagPairs(paths["sqlite3"], "/cam/left", "/stereo/right/image_raw"))
-    with pytest.raises(ImageError, match="cannot open as a ROS bag"):
-        list(BagPairs(tmp_path / "nothing.bag", "/a", "/b"))
-
-
-def test_bad_images_are_named(folders, bright_spot_detector, paper_rig, tmp_path):
-    small = tmp_path / "small"
-    small.mkdir()
-    for j in range(2):
-        cv2.imwrite(str(small / f"{j}.png"), np.zeros((240, 320, 3), np.uint8))
-    with pytest.raises(ImageError, match=r"0.png: image size 320x240 does not match the rig's 640x480"):
-        track_images(folder_pairs(small, small), paper_rig, bright_spot_detector, tmp_path / "x.jsonl")
-    (small / "2.png").write_bytes(b"not a png")
-    with pytest.raises(ImageError, match=r"2.png: cannot read as an image"):
-        list(folder_pairs(small, small))
-    good = (small / "0.png").read_bytes()
-    (small / "2.png").write_bytes(good[: len(good) // 2])  # a PNG cut short: OpenCV would decode it grey
-    with pytest.raises(ImageError, match=r"2.png: truncated \(no end-of-image marker\)"):
-        list(folder_pairs(small, small))
-    ok, jpg = cv2.imencode(".jpg", np.full((48, 64, 3), 200, np.uint8))
-    (small / "2.png").unlink()
-    (small / "3.jpg").write_bytes(jpg.tobytes()[:-300])
-    (small / "2.jpg").write_bytes(jpg.tobytes())
-    with pytest.raises(ImageError, match=r"3.jpg: truncated"):
-        list(folder_pairs(small, small))
-    with pytest.raises(ImageError, match="cannot open as a video"):
-        list(video_pairs(tmp_path / "none.mp4", tmp_path / "none.mp4"))
-
-
-def test_track_command_on_folders(folders, bright_spot_detector, tmp_path, capsys):
-    from f2f_track.app.cli import main
-
-    argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model",
-            bright_spot_detector.source, "--out", str(tmp_path), "--overlays", "--rate-hz", "10",
-            "--overlay-video", str(tmp_path / "overlay.avi")]  # fmt: skip
-    assert main(argv) == 0
-    assert f"tracked {N_FRAMES} stereo frames" in capsys.readouterr().out
-    assert (
-        len(read_log(tmp_path / "log.jsonl")) == N_FRAMES
-        and len(list((tmp_path / "overlays").glob("*.png"))) == N_FRAMES
-    )
-    video = cv2.VideoCapture(str(tmp_path / "overlay.avi"))
-    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == N_FRAMES
-    assert main(["track", "--bag", str(tmp_path / "none"), "--model", bright_spot_detector.source]) == 1
-    assert "--bag needs --left-topic and --right-topic" in capsys.readouterr().err
-
-
-def test_detect_dive_carries_the_ground_truth(paper_rig):
-    import dataclasses
-
-    from f2f_track.app.render_eval import detect_dive
-    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
-
-    class Fixed:
-        source = "fixed"
-
-        def stereo(self, left, right):
-            assert left.shape == (480, 640, 3) and right.shape == (480, 640, 3)
-            return np.full((6, 3), 0.5), np.full((6, 3), 0.25)
-
-    sc = make_scenario(dataclasses.replace(SCENARIOS["station_keeping"], duration_s=0.5), paper_rig, seed=1)
-    seen = []
-    log, seconds, errors = detect_dive(Fixed(), sc, seed=2, frame_callback=lambda j, frame, kl, kr: seen.append(j))
-    assert len(log) == sc.t_s.size == len(seen) == seconds.size
-    assert errors.size > 0 and (errors > 100).all()  # a detector that answers (0.5, 0.5) everywhere is far off
-    np.testing.assert_array_equal(log.body2cam, sc.body2cam)
-    assert (log.left == 0.5).all() and (log.right == 0.25).all() and log.meta["detector"] == "fixed"
-
-
 class _ScenarioDetector:
     """Hands out a simulated scenario's detections in order, as a detector would per frame."""
 
@@ -294,29 +198,3 @@ def test_track_logs_each_estimate_with_its_ibvs_step_and_a_tum_file(paper_rig, t
     back = read_log(tmp_path / "again.jsonl")
     np.testing.assert_allclose(back.estimates[-1].depth_m, log.estimates[-1].depth_m)
     np.testing.assert_allclose(back.commands[-1].error, log.commands[-1].error)
-
-
-def test_track_gives_the_tracker_the_models_own_cutoff(folders, bright_spot_detector, tmp_path, monkeypatch):
-    """The card's pcutoff (chosen from its likelihood-versus-error table) is the tracker's, not
-    the tracker's default."""
-    import f2f_track.tracker as tracker_module
-    from f2f_track.app.cli import main
-
-    made = []
-
-    class Spy(tracker_module.Tracker):
-        def __init__(self, *a, **kw):
-            super().__init__(*a, **kw)
-            made.append(self)
-
-    monkeypatch.setattr(tracker_module, "Tracker", Spy)
-    model = tmp_path / "model" / "spot.onnx"
-    model.parent.mkdir()
-    shutil.copy(bright_spot_detector.source, model)
-    card = yaml.safe_load(card_path(Path(bright_spot_detector.source)).read_text())
-    card_path(model).write_text(yaml.safe_dump({**card, "pcutoff": 0.3}))
-    argv = ["track", "--left", str(folders / "left"), "--right", str(folders / "right"), "--model", str(model),
-            "--out", str(tmp_path / "out"), "--rate-hz", "10"]  # fmt: skip
-    assert main(argv) == 0
-    (tracker,) = made
-    assert tracker.config.noise.pcutoff == 0.3

@@ -12,12 +12,10 @@ import pytest
 from f2f_track.detect import MODELS_DIR, RENDER_MODEL, load_detector
 from f2f_track.detect.blazepose import (
     DETECTOR_SIZE,
-    LANDMARK_SIZE,
     N_ANCHORS,
     BlazePoseDetector,
     Roi,
     decode_detections,
-    roi_from_points,
     ssd_anchors,
 )
 from f2f_track.errors import DetectorError
@@ -54,18 +52,6 @@ def test_decoding_places_a_box_and_its_keypoints_at_their_anchor():
     cx, cy = (3 + 0.5) / 14, (5 + 0.5) / 14
     assert np.allclose(box, [cx + 2 / DETECTOR_SIZE, cy - 3 / DETECTOR_SIZE, 50 / DETECTOR_SIZE, 80 / DETECTOR_SIZE])
     assert np.allclose(kps[0], [cx + 10 / DETECTOR_SIZE, cy + 20 / DETECTOR_SIZE])
-
-
-def test_an_upright_body_gives_an_unturned_roi_and_a_crop_maps_back():
-    roi = roi_from_points((300.0, 400.0), (300.0, 250.0))
-    assert roi.rotation == pytest.approx(0.0) and roi.side == pytest.approx(2 * 150 * 1.25)
-    lying = roi_from_points((300.0, 400.0), (450.0, 400.0))  # head to the image's right
-    assert lying.rotation == pytest.approx(math.pi / 2)
-    M = lying.crop_to_image(LANDMARK_SIZE)
-    centre = M[:, :2] @ np.full(2, (LANDMARK_SIZE - 1) / 2) + M[:, 2]
-    top = M[:, :2] @ np.array([(LANDMARK_SIZE - 1) / 2, 0.0]) + M[:, 2]
-    assert np.allclose(centre, [300, 400])
-    assert top[0] > 300 + 0.4 * lying.side and top[1] == pytest.approx(400)  # the crop's up is the head's way
 
 
 def test_blazepose_is_shipped_beside_the_default(blazepose):

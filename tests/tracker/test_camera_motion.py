@@ -88,3 +88,38 @@ def test_bad_camera_motions_are_refused_counted_and_tracking_goes_on(paper_rig):
     assert len(after) == len(frames) - 30  # no frame lost its estimate
     assert all(e.status in ("tracking", "coasting") for e in after)
     assert all(np.isfinite(e.setpoint_px).all() and np.isfinite(e.body2cam).all() for e in after)
+
+
+def _step(dx_m: float) -> np.ndarray:
+    T = np.eye(4)
+    T[0, 3] = dx_m
+    return T
+
+
+def test_the_intake_says_what_it_did_with_each_calls_motion():
+    from f2f_track.motion import MotionLimits
+    from f2f_track.tracker.camera_motion import CameraMotionInput
+
+    intake = CameraMotionInput(MotionLimits(max_speed_m_per_s=1.0))
+    assert intake.add(0.0, None) is None
+    assert intake.add(0.1, _step(0.05)) is True
+    assert intake.add(0.2, _step(5.0)) is False  # 5 m in 0.1 s: absurd for the limits
+    assert intake.add(0.3, np.full((4, 4), np.nan)) is False  # not a rigid transform
+    assert intake.take() is None  # unknown: calls without a usable motion in the interval
+
+
+def test_the_motions_between_used_frames_are_composed_and_a_forgotten_interval_is_unknown():
+    from f2f_track.motion import MotionLimits
+    from f2f_track.tracker.camera_motion import CameraMotionInput
+
+    intake = CameraMotionInput(MotionLimits())
+    intake.add(0.0, _step(0.0))
+    intake.take()  # the first used frame
+    intake.add(0.1, _step(0.02))
+    intake.add(0.2, _step(0.03))  # a frame the gate rejected still moved the camera
+    np.testing.assert_allclose(intake.take().cam2prevcam, _step(0.05), atol=1e-12)
+    intake.add(0.3, _step(0.01))
+    intake.forget()
+    assert intake.take() is None
+    intake.add(0.4, _step(0.01))
+    assert intake.take() is not None  # a new interval after the forgotten one

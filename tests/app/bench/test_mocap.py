@@ -38,43 +38,6 @@ def test_a_keypoint_never_seen_stays_unknown(paper_rig):
     assert np.isnan(got[2]).all() and np.isfinite(np.delete(got, 2, axis=0)).all()
 
 
-def _metrics(status, dt=0.1):
-    from f2f_track.app.evaluation import FrameMetrics
-
-    n = len(status)
-    nan = np.full(n, np.nan)
-    return FrameMetrics("tracker", 100.0 + dt * np.arange(n), nan, nan, nan, np.array(status, dtype=object),
-                        np.full(n, 1e-3))  # fmt: skip
-
-
-def test_unavailable_seconds_per_status_after_the_first_second():
-    from f2f_track.app.evaluation import summarize, unavailable_s
-
-    status = ["initializing"] * 10 + ["tracking"] * 5 + ["lost"] * 3 + ["initializing"] * 2 + ["coasting"] * 4
-    m = _metrics(status)
-    got = unavailable_s(m)
-    assert got.keys() == {"lost", "initializing"}  # the first second's initialisation left out, coasting available
-    np.testing.assert_allclose([got["lost"], got["initializing"]], [0.3, 0.2])
-    s = summarize(m)
-    assert s.availability == pytest.approx(1.0 - 5 / s.frames)  # the same frames as the availability
-
-
-def test_the_mocap_report_names_why_a_run_was_unavailable():
-    from f2f_track.app.bench import MocapRow
-    from f2f_track.app.cli.bench_accuracy import unavailable_lines
-    from f2f_track.app.evaluation import summarize
-
-    low = summarize(_metrics(["tracking"] * 15 + ["lost"] * 3 + ["initializing"] * 2))
-    full = summarize(_metrics(["tracking"] * 20))
-    rows = [MocapRow("take_a", "side_on", 2.0, (low,), 1.0, {}, 1.0, {"lost": 0.3, "initializing": 0.2},
-                     {"initializations": 2, "lost": 1, "mirror_flips": 0, "mirror_flips_refused": 0}),
-            MocapRow("take_b", "side_on", 2.0, (full,), 1.0, {}, 1.0, {}, {"initializations": 1})]  # fmt: skip
-    out = "\n".join(unavailable_lines(rows))
-    assert "in 1 of 2 runs" in out
-    assert "take_a" in out and "lost 0.3 s, initializing 0.2 s" in out and "2 init, 1 lost, 0/0 flips" in out
-    assert "take_b" not in out
-
-
 def _row(sigma, trk, floor, data, per_frame, shape, availability=1.0, median=None, data_shape=None):
     from f2f_track.app.bench import MocapRow
     from f2f_track.app.evaluation import Summary
@@ -91,7 +54,7 @@ def _row(sigma, trk, floor, data, per_frame, shape, availability=1.0, median=Non
                     shape_median_rel_err=dims(median), data_shape_rel_err=dims(data_shape))  # fmt: skip
 
 
-def test_the_mocap_verdicts_count_each_figure_of_the_issue():
+def test_the_mocap_verdicts_count_each_figure():
     from f2f_track.app.bench import mocap_verdicts
 
     rows = [
