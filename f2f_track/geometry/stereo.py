@@ -1,4 +1,4 @@
-"""Stereo keypoint observations: checks, rectification and triangulation.
+"""Both views' detections of a frame: checks, rectification and triangulation.
 
 Input detections are raw (distorted) pixels of each view (see :mod:`f2f_track.keypoints`).
 Points are triangulated in the rectified pair, then rotated back into the left (unrectified)

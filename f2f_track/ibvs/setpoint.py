@@ -1,4 +1,4 @@
-"""From a body pose and shape to the image setpoint s* and the current features s."""
+"""From a body frame and shape to the image setpoint s* and the current features s."""
 
 from __future__ import annotations
 

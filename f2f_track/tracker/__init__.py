@@ -17,7 +17,7 @@ Jacobians tested against numerical derivatives):
 Before measurements go in, each view's detections are compared with the prediction (swaps undone,
 far ones dropped); after, a mirror test checks the estimated turn against its mirror. Outputs use
 the published body frame computed from the estimated shape, so ``body2cam`` means exactly what it
-means for :func:`f2f_track.per_frame_setpoint`. See docs/conventions.md and docs/tracker.md.
+means for :func:`f2f_track.per_frame_setpoint`. See docs/conventions.md and docs/model.md.
 
 The parts, in the order a frame meets them: :mod:`.core` (the :class:`Tracker` and its loop),
 :mod:`.config` (settings), :mod:`.camera_motion` (the camera's motion given with each call),

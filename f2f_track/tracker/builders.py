@@ -98,7 +98,7 @@ def init_motion_graph(cfg: MotionConfig, poses: list[FrameRef], chain: list[gtsa
     pose moved by the camera's motion where known: the diver at rest). A linearised prior must
     be made per candidate (they differ by up to 180 degrees). Without the constant-velocity prior
     inside the window each frame's depth would be nearly free and noisy disparities would
-    inflate the body scale from the start (docs/tracker.md)."""
+    inflate the body scale from the start (docs/experiments.md, "Initialisation")."""
     g = gtsam.NonlinearFactorGraph()
     for n in range(1, len(poses)):
         before = poses[n - 2] if n >= 2 else None
@@ -167,7 +167,7 @@ def torso_length_prior(cfg: ShapeConfig, key: int) -> gtsam.NonlinearFactor:
     """The body's absolute size, weakly: the torso length (the latent scale) near the survey's
     mean, its spread ``torso_prior_spread`` times the survey's, Huber beyond two sigmas. Without
     it only the disparities fix the scale, and at 10 px a body 30 % too large, turned or tilted
-    to fit the image, fits about as well (docs/tracker.md)."""
+    to fit the image, fits about as well (docs/experiments.md, "Shape priors")."""
     stats = segment_stats(cfg.anthropometry_group)
     sigma = float(np.sqrt(stats.cov[2, 2])) * cfg.torso_prior_spread
     model = noise.robust(noise.isotropic(1, sigma), "huber", 2.0)

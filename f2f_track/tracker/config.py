@@ -112,7 +112,7 @@ class MotionConfig:
     prior are scaled to ``adapt_accel_gain`` times what the latest 30 second-difference factors
     show (the root of their chi-square per degree of freedom, times the scale in use), halfway
     each time, held between 1 and ``adapt_accel_max``: real bodies move faster than the
-    configured prior (docs/tracker.md, "An acceleration prior that follows the data").
+    configured prior (docs/model.md, "An acceleration prior that follows the data").
     ``body_*_sigma_*_per_sqrt_s``: the random walk's diffusion. ``diver_speed_m_per_s``,
     ``diver_rate_rad_per_s``: where the camera's motion is known, the spread of the diver's own
     motion per frame. ``max_camera_*``: a camera motion faster than this is refused.
@@ -153,7 +153,7 @@ class ShapeConfig:
     this many of its standard deviations; 0: none); ``symmetry_sigma_rad`` and
     ``symmetry_sigma_m``: every epoch's torso bilaterally symmetric, the shoulder and hip lines
     parallel within the angle and the neck on their bisector planes within the distance (0 for
-    both: no symmetry factor). docs/tracker.md, "Shape priors", gives the evidence."""
+    both: no symmetry factor). docs/experiments.md, "Shape priors", gives the evidence."""
 
     shape_epoch_s: float = 2.0
     torso_drift_m_per_sqrt_s: float = 0.003

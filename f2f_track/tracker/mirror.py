@@ -74,7 +74,7 @@ def template_from_shape(shape_body, anatomy_body) -> np.ndarray:
     own proportions as evidence and flipped correct tracks. The depths, and where the nose bridge
     sits across and in front of the chest, are what the graph in the wrong turn adapts to fit
     (the nose beside or behind the neck): taken from the estimate, a track started in the mirror
-    was never found out (docs/tracker.md). So those come from anatomy.
+    was never found out (docs/experiments.md, "The mirror test"). So those come from anatomy.
     """
     shape_body = np.asarray(shape_body, dtype=np.float64)
     anatomy_body = np.asarray(anatomy_body, dtype=np.float64)
@@ -186,7 +186,7 @@ def mirror_evidence(
         ``refit_sigma_m``. 0: both scored where they are. The estimate is fitted to the data
         (through the graph, with its own shape) and its mirror is not: unfitted, the test
         favours whichever turn the graph holds, and a graph that slid into the mirror turn was
-        backed by it (docs/tracker.md, "The mirror test").
+        backed by it (docs/model.md, "The mirror test").
 
     Returns
     -------

@@ -81,7 +81,7 @@ def test_outputs_are_written(log, paper_rig, tmp_path):
 
 
 def test_a_log_the_tracker_never_estimates_replays_and_says_so(tmp_path, paper_rig):
-    """30 frames of nothing detected (before: IndexError from the batch summary)."""
+    """30 frames of nothing detected: the replay says so, without an error from the batch summary."""
     from f2f_track.app.replay import replay, write_outputs
     from f2f_track.io.log import LogWriter, read_log
 

@@ -101,7 +101,7 @@ def test_blazepose_beats_the_render_model_on_real_photos(blazepose, people_dev):
     render = load_detector(RENDER_MODEL)
     theirs = score(detect_people(render, people), render.card.pcutoff)
     assert mine.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
-    assert mine.pck > 0.41 > 0.1 > theirs.pck  # 0.41: BlazePose on plain box crops, as the issue measured it
+    assert mine.pck > 0.41 > 0.1 > theirs.pck  # 0.41: BlazePose on plain box crops
     # likelihood means something: the confident keypoints are the right ones more often
     table = [row for row in mine.likelihood_table if row[2] >= 3]
     assert table[-1][3] > table[0][3]

@@ -155,7 +155,7 @@ def test_movenet_beats_blazepose_and_the_render_model_on_real_photos(movenet, pe
     blaze = load_detector(MODELS_DIR / "blazepose_full.card.yaml")
     theirs = score(detect_people(blaze, people_dev), blaze.card.pcutoff)
     assert mine.people == theirs.people == 28  # the 28 with both shoulders and hips labelled (SOURCE.md)
-    assert mine.pck > theirs.pck > 0.41  # 0.41: BlazePose on plain box crops, as the issue measured it
+    assert mine.pck > theirs.pck > 0.41  # 0.41: BlazePose on plain box crops
     assert mine.swap_rate < theirs.swap_rate  # MoveNet was trained on people seen from behind too
     # likelihood means something: the confident keypoints are the right ones more often
     table = [row for row in mine.likelihood_table if row[2] >= 3]

@@ -1,8 +1,7 @@
-"""One test per formula that would fail if a sign, an index, an order or a square root were
-wrong: the ones a mutation campaign (issue 12) found no test for.
+"""Noise models built from named sigmas: each would fail the test if a sign, an order or a
+square root were wrong.
 
-Assumptions: conventions of docs/conventions.md (rotation before translation in covariances,
-left optical frame, likelihood-weighted pixel noise sigma / likelihood**power).
+Assumptions: GTSAM's Pose3 tangent order, rotation before translation (docs/conventions.md).
 """
 
 import numpy as np

@@ -1,8 +1,7 @@
-"""One test per formula that would fail if a sign, an index, an order or a square root were
-wrong: the ones a mutation campaign (issue 12) found no test for.
+"""The image setpoint s*: the body turned to face the camera at the standoff, each keypoint at
+its own depth, its anchor on the optical axis.
 
-Assumptions: conventions of docs/conventions.md (rotation before translation in covariances,
-left optical frame, likelihood-weighted pixel noise sigma / likelihood**power).
+Assumptions: left optical frame x right, y down, z forward; raw pixels (docs/conventions.md).
 """
 
 import numpy as np

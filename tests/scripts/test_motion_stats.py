@@ -1,4 +1,4 @@
-"""scripts/motion_stats.py: the figures docs/tracker.md quotes for real and simulated motion."""
+"""scripts/motion_stats.py: the figures docs/experiments.md quotes for real and simulated motion."""
 
 import importlib.util
 

@@ -301,8 +301,7 @@ def test_a_mirror_flip_waits_for_a_frame_it_can_compare_on(paper_rig, monkeypatc
     """From 3 s on, every other frame triangulates too few keypoints to be kept (three hidden in
     the right view) and the template backs the mirror: a flip called on such a frame waits for
     the next kept one and is compared there (and refused, as above), instead of restarting the
-    track blind (before: blind restarts, each re-initialised from nothing, 'lost' while its
-    frames gathered)."""
+    track blind (re-initialised from nothing, 'lost' while its frames gather)."""
     import itertools
 
     import f2f_track.tracker.readout as readout
@@ -323,8 +322,8 @@ def test_a_mirror_flip_waits_for_a_frame_it_can_compare_on(paper_rig, monkeypatc
 
 def test_odd_clocks_never_drop_or_block_the_track(paper_rig, clean_scenario):
     """A frame repeated 0.5 ms later, one timestamp a million seconds ahead, numbers too large for
-    a float: each is skipped and counted; the track goes on (before: 11 frames without an
-    estimate, every later frame blocked, an OverflowError)."""
+    a float: each is skipped and counted; the track goes on (no frame without an estimate, no
+    later frame blocked, no OverflowError)."""
     sc = clean_scenario
     tracker = Tracker(paper_rig, sigma_px=1.0)
     out, missing = [], []

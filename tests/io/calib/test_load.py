@@ -112,7 +112,7 @@ ROLL_90 = "  - [0.0, -1.0, 0.0, -0.09]\n  - [1.0, 0.0, 0.0, 0.0]\n  - [0.0, 0.0,
 @pytest.mark.parametrize(
     ("text", "match"),
     [
-        (OCV[:300], r"OpenCV cannot parse it"),  # truncated mid-matrix (was SystemError)
+        (OCV[:300], r"OpenCV cannot parse it"),  # truncated mid-matrix: an error of ours, not OpenCV's SystemError
         (OCV[: len(OCV) // 2], r"field 'T'"),
         (OCV.replace("dt: d", "dt: u", 1), r"field 'M1': !!opencv-matrix of type dt: 'u'"),
         (OCV.replace("464.,", ".inf,", 1), r"field 'M1': contains non-finite values"),
