@@ -14,7 +14,10 @@ for t_s, left, right in zip(frames.t_s, frames.left, frames.right, strict=True):
     est = tracker.update(t_s, left, right)  # None: frame rejected, or not initialised yet
     if est is None or round(t_s * 15) % 30:
         continue
-    twist = tracker.ibvs(est).twist  # (vx, vy, vz, wx, wy, wz) of the camera, m/s and rad/s
+    command = tracker.ibvs(est)  # None: nothing to act on (a lost estimate, a keypoint behind the camera)
+    if command is None:
+        continue
+    twist = command.twist  # (vx, vy, vz, wx, wy, wz) of the camera, m/s and rad/s
     print(
         f"{t_s:5.1f} s {est.status:9s} diver at {est.body2cam[2, 3]:.2f} m, "
         f"forward {twist[2]:+.2f} m/s, yaw rate {twist[4]:+.2f} rad/s {' '.join(est.flags)}"
