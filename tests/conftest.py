@@ -62,3 +62,21 @@ def people_dev() -> list:
     if not PEOPLE.is_dir():
         pytest.skip("../shared/data/people-dev is not present")
     return [p for name, f in PEOPLE_LABELS.items() for p in read_coco_keypoints(PEOPLE / f, PEOPLE / name)]
+
+
+@pytest.fixture(scope="module")
+def bright_spot_detector(tmp_path_factory):
+    """A detector that finds every keypoint on the brightest cell (:func:`tests.image_fixtures.spot_model`)."""
+    pytest.importorskip("onnx")
+    from f2f_track.detect import load_detector
+    from tests.image_fixtures import spot_model
+
+    return load_detector(spot_model(tmp_path_factory.mktemp("model")))
+
+
+@pytest.fixture(scope="module")
+def folders(tmp_path_factory) -> Path:
+    """Folders of stereo PNGs of :func:`tests.image_fixtures.square_frames`."""
+    from tests.image_fixtures import write_folders
+
+    return write_folders(tmp_path_factory.mktemp("images"))

@@ -36,7 +36,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from f2f_track.detect.cards import card_fields, check_cast, check_fraction, checked_session
+from f2f_track.detect.cards import checked_session, region_card
 from f2f_track.detect.regions import (
     RegionDetector,
     Roi,
@@ -153,11 +153,8 @@ class BlazePoseCard:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "card") -> BlazePoseCard:
-        d = card_fields(cls, d, ("detector", "landmarks"), source)
-        for name in ("pcutoff", "min_detection_score", "min_presence"):
-            check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
-        check_cast(d.get("white_balance_above_cast", 0.0), source)
-        return cls(**d)
+        fractions = ("pcutoff", "min_detection_score", "min_presence")
+        return region_card(cls, d, ("detector", "landmarks"), fractions, source)
 
 
 class BlazePoseDetector(RegionDetector):

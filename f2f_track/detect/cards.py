@@ -13,7 +13,8 @@ from pathlib import Path
 
 from f2f_track.errors import DetectorError
 
-__all__ = ["card_path", "sha256_file", "is_sha256", "card_fields", "check_fraction", "check_cast", "checked_session"]
+__all__ = ["card_path", "sha256_file", "is_sha256", "card_fields", "check_fraction", "check_cast", "checked_session",
+           "region_card"]  # fmt: skip
 
 
 def card_path(model_path) -> Path:
@@ -68,6 +69,16 @@ def check_cast(value, source: str) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float) or not (value == 0 or 1.0 < value < 100.0):
         raise DetectorError(f"{source}: card field 'white_balance_above_cast' = {value!r}, expected 0 or a ratio "
                             "above 1")  # fmt: skip
+
+
+def region_card(cls, d: dict, files: Sequence[str], fractions: Sequence[str], source: str):
+    """A card of a region detector (``cls``, a dataclass): its fields (:func:`card_fields`), each
+    of ``fractions`` in [0, 1] (``pcutoff`` above 0) and its ``white_balance_above_cast``."""
+    d = card_fields(cls, d, files, source)
+    for name in fractions:
+        check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
+    check_cast(d.get("white_balance_above_cast", 0.0), source)
+    return cls(**d)
 
 
 def checked_session(path: Path, digest: str, source: str, providers: Sequence[str] = ("CPUExecutionProvider",),

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from f2f_track.detect.cards import card_fields, check_cast, check_fraction, checked_session
+from f2f_track.detect.cards import checked_session, region_card
 from f2f_track.detect.regions import (
     RegionDetector,
     Roi,
@@ -83,11 +83,7 @@ class MoveNetCard:
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "card") -> MoveNetCard:
-        d = card_fields(cls, d, ("model",), source)
-        for name in ("pcutoff", "min_torso_score"):
-            check_fraction(d.get(name, getattr(cls, name)), name, source, above_zero=name == "pcutoff")
-        check_cast(d.get("white_balance_above_cast", 0.0), source)
-        return cls(**d)
+        return region_card(cls, d, ("model",), ("pcutoff", "min_torso_score"), source)
 
 
 def region_of(keypoints: np.ndarray, min_score: float) -> Roi | None:

@@ -2,33 +2,16 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from f2f_track.app.detector_eval import PersonResult, clear_people, score
 from f2f_track.io.labels import read_coco_keypoints
-
-NAMES = ["nose", "left_eye", "right_eye", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
-
-
-def _coco(tmp_path: Path, annotations, names=NAMES) -> Path:
-    doc = {"images": [{"id": 1, "file_name": "a.jpg"}], "categories": [{"id": 1, "keypoints": names}],
-           "annotations": annotations}  # fmt: skip
-    path = tmp_path / "labels.json"
-    path.write_text(json.dumps(doc))
-    return path
-
-
-def _person(lsx=120.0, rsx=80.0, v=2, box=(50, 50, 100, 200)):
-    kp = [100, 60, v, 110, 58, v, 90, 58, v, lsx, 100, v, rsx, 100, v, 115, 200, v, 85, 200, v]
-    return {"id": 7, "image_id": 1, "category_id": 1, "keypoints": kp, "bbox": list(box)}
+from tests.coco_labels import coco_file, coco_person
 
 
 def test_scores_count_correct_keypoints_swaps_and_the_likelihood_table(tmp_path):
-    people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(400, 50, 100, 200))]))
+    people = read_coco_keypoints(coco_file(tmp_path, [coco_person(), coco_person(box=(400, 50, 100, 200))]))
     exact = np.column_stack([people[0].truth_px, np.full(6, 0.95)])
     swapped = exact.copy()
     swapped[[2, 3]] = swapped[[3, 2]]  # shoulders swapped, each 40 px (0.4 torso) off
@@ -48,8 +31,8 @@ def test_scores_count_correct_keypoints_swaps_and_the_likelihood_table(tmp_path)
 
 
 def test_swaps_of_pairs_too_close_to_tell_apart_are_counted_on_their_own(tmp_path):
-    wide, side_on = _person(lsx=130.0, rsx=70.0), _person(lsx=104.0, rsx=96.0, box=(400, 50, 100, 200))
-    people = read_coco_keypoints(_coco(tmp_path, [wide, side_on]))  # shoulders 0.6 and 0.08 torso apart
+    wide, side_on = coco_person(lsx=130.0, rsx=70.0), coco_person(lsx=104.0, rsx=96.0, box=(400, 50, 100, 200))
+    people = read_coco_keypoints(coco_file(tmp_path, [wide, side_on]))  # shoulders 0.6 and 0.08 torso apart
     results = []
     for p in people:
         d = np.column_stack([p.truth_px, np.full(6, 0.9)])
@@ -62,6 +45,6 @@ def test_swaps_of_pairs_too_close_to_tell_apart_are_counted_on_their_own(tmp_pat
 
 
 def test_a_person_covered_by_another_is_not_clear(tmp_path):
-    people = read_coco_keypoints(_coco(tmp_path, [_person(), _person(box=(60, 50, 100, 200)),
-                                                  _person(box=(400, 50, 100, 200))]))  # fmt: skip
+    people = read_coco_keypoints(coco_file(tmp_path, [coco_person(), coco_person(box=(60, 50, 100, 200)),
+                                                  coco_person(box=(400, 50, 100, 200))]))  # fmt: skip
     assert clear_people(people) == [False, False, True]

@@ -8,22 +8,14 @@ import numpy as np
 import pytest
 
 from f2f_track.anthropometry import mean_shape
-
-
-def _metrics(status, dt=0.1):
-    from f2f_track.app.evaluation import FrameMetrics
-
-    n = len(status)
-    nan = np.full(n, np.nan)
-    return FrameMetrics("tracker", 100.0 + dt * np.arange(n), nan, nan, nan, np.array(status, dtype=object),
-                        np.full(n, 1e-3))  # fmt: skip
+from tests.app.frame_metrics import frame_metrics
 
 
 def test_unavailable_seconds_per_status_after_the_first_second():
     from f2f_track.app.evaluation import summarize, unavailable_s
 
     status = ["initializing"] * 10 + ["tracking"] * 5 + ["lost"] * 3 + ["initializing"] * 2 + ["coasting"] * 4
-    m = _metrics(status)
+    m = frame_metrics(status)
     got = unavailable_s(m)
     assert got.keys() == {"lost", "initializing"}  # the first second's initialisation left out, coasting available
     np.testing.assert_allclose([got["lost"], got["initializing"]], [0.3, 0.2])

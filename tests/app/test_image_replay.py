@@ -11,59 +11,11 @@ import pytest
 
 onnx = pytest.importorskip("onnx")
 import cv2  # noqa: E402
-import yaml  # noqa: E402
-from onnx import TensorProto, helper  # noqa: E402
 
 from f2f_track.app.image_replay import track_images  # noqa: E402
-from f2f_track.detect import card_path, load_detector  # noqa: E402
 from f2f_track.io.images import folder_pairs  # noqa: E402
 from f2f_track.io.log import read_log  # noqa: E402
-from f2f_track.keypoints import KEYPOINTS  # noqa: E402
-
-N_FRAMES = 6
-
-
-@pytest.fixture(scope="module")
-def bright_spot_detector(tmp_path_factory):
-    """Score maps = the mean of the red channel over 8x8 cells of the 320x240 input."""
-    path = tmp_path_factory.mktemp("model") / "spot.onnx"
-    inp = helper.make_tensor_value_info("image", TensorProto.FLOAT, ["B", 3, 240, 320])
-    nodes = [helper.make_node("Slice", ["image", "s0", "s1", "ax"], ["red"]),
-             helper.make_node("AveragePool", ["red"], ["pooled"], kernel_shape=[8, 8], strides=[8, 8]),
-             helper.make_node("Concat", ["pooled"] * 6, ["scores"], axis=1)]  # fmt: skip
-    inits = [helper.make_tensor("s0", TensorProto.INT64, [1], [0]), helper.make_tensor("s1", TensorProto.INT64, [1], [1]),
-             helper.make_tensor("ax", TensorProto.INT64, [1], [1])]  # fmt: skip
-    graph = helper.make_graph(nodes, "spot", [inp], [helper.make_tensor_value_info("scores", TensorProto.FLOAT, None)],
-                              initializer=inits)  # fmt: skip
-    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
-    model.ir_version = 8
-    onnx.save(model, str(path))
-    card = {"input_size": [320, 240], "input_layout": "NCHW", "channel_order": "RGB", "mean": [0, 0, 0],
-            "std": [1, 1, 1], "output_layout": "pytorch", "stride": 8, "bodyparts": list(KEYPOINTS),
-            "scores_output": "scores"}  # fmt: skip
-    card_path(path).write_text(yaml.safe_dump(card))
-    return load_detector(path)
-
-
-def _frames():
-    """A dark image with a white 32x32 square moving right, 8 px a frame, and its centre."""
-    out = []
-    for j in range(N_FRAMES):
-        img = np.full((480, 640, 3), 20, np.uint8)
-        x0, y0 = 200 + 8 * j, 160
-        img[y0 : y0 + 32, x0 : x0 + 32] = 255
-        out.append((img, np.array([x0 + 16, y0 + 16], float)))
-    return out
-
-
-@pytest.fixture(scope="module")
-def folders(tmp_path_factory):
-    root = tmp_path_factory.mktemp("images")
-    for view, shift in (("left", 0), ("right", -40)):
-        (root / view).mkdir()
-        for j, (img, _) in enumerate(_frames()):
-            cv2.imwrite(str(root / view / f"{j:04d}.png"), np.roll(img, shift, axis=1))
-    return root
+from tests.image_fixtures import N_FRAMES, square_frames, write_bags  # noqa: E402
 
 
 def test_folders_detect_track_and_log(folders, bright_spot_detector, paper_rig, tmp_path):
@@ -72,7 +24,7 @@ def test_folders_detect_track_and_log(folders, bright_spot_detector, paper_rig, 
     log = read_log(tmp_path / "log.jsonl")
     assert counts["frames"] == len(log) == N_FRAMES and log.rig == paper_rig
     np.testing.assert_allclose(log.t_s, np.arange(N_FRAMES) / 10.0)
-    for j, (_, centre) in enumerate(_frames()):
+    for j, (_, centre) in enumerate(square_frames()):
         # the cell holding the square's centre, in raw pixels: within half a 16-px cell
         assert np.abs(log.left[j, :, :2] - centre).max() <= 8.0
         assert np.abs(log.right[j, :, :2] - (centre - [40, 0])).max() <= 8.0
@@ -80,50 +32,11 @@ def test_folders_detect_track_and_log(folders, bright_spot_detector, paper_rig, 
     assert len(list((tmp_path / "overlay").glob("*.png"))) == N_FRAMES
     drawn = cv2.imread(str(tmp_path / "overlay" / "000003.png"))
     assert drawn.shape == (480, 1280, 3)  # both views side by side
-    centre = _frames()[3][1]
+    centre = square_frames()[3][1]
     for x0 in (0, 640 - 40):  # each view's detections marked (green crosses) in its own half
         u, v = int(x0 + centre[0]), int(centre[1])
         patch = drawn[v - 8 : v + 9, u - 8 : u + 9]
         assert ((patch[..., 1] == 255) & (patch[..., 0] == 0) & (patch[..., 2] == 0)).any()
-
-
-def _write_bags(tmp_path, frames, skip_right=None):
-    from rosbags.rosbag1 import Writer as Writer1
-    from rosbags.rosbag2 import StoragePlugin
-    from rosbags.rosbag2 import Writer as Writer2
-    from rosbags.typesys import Stores, get_typestore
-
-    paths = {}
-    for kind in ("sqlite3", "mcap", "ros1"):
-        ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
-        Image, Header, Time = (ts.types[n] for n in ("sensor_msgs/msg/Image", "std_msgs/msg/Header",
-                                                     "builtin_interfaces/msg/Time"))  # fmt: skip
-        path = tmp_path / (f"stereo_{kind}.bag" if kind == "ros1" else f"stereo_{kind}")
-        writer = (Writer1(path) if kind == "ros1" else
-                  Writer2(path, version=9, storage_plugin=StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3))  # fmt: skip
-        with writer:
-            conns = {
-                v: writer.add_connection(f"/stereo/{v}/image_raw", Image.__msgtype__, typestore=ts)
-                for v in ("left", "right")
-            }
-            for j, (left, right) in enumerate(frames):
-                stamp_ns = 1_700_000_000_000_000_000 + j * 100_000_000
-                for view, img in (("right", right), ("left", left)):  # receive order differs from the stamps'
-                    if view == "right" and j == skip_right:
-                        continue
-                    sec, nsec = divmod(stamp_ns + (2_000_000 if view == "right" else 0), 1_000_000_000)
-                    head = (Header(seq=j, stamp=Time(sec=sec, nanosec=nsec), frame_id=view) if kind == "ros1"
-                            else Header(stamp=Time(sec=sec, nanosec=nsec), frame_id=view))  # fmt: skip
-                    msg = Image(header=head, height=480, width=640, encoding="bgr8", is_bigendian=0, step=640 * 3,
-                                data=img.reshape(-1))  # fmt: skip
-                    data = (
-                        ts.serialize_ros1(msg, Image.__msgtype__)
-                        if kind == "ros1"
-                        else ts.serialize_cdr(msg, Image.__msgtype__)
-                    )
-                    writer.write(conns[view], stamp_ns + j, data)
-        paths[kind] = path
-    return paths
 
 
 def test_bags_replay_to_the_same_log_as_folders(folders, bright_spot_detector, paper_rig, tmp_path):
@@ -135,7 +48,7 @@ def test_bags_replay_to_the_same_log_as_folders(folders, bright_spot_detector, p
     track_images(folder_pairs(folders / "left", folders / "right"), paper_rig, bright_spot_detector,
                  tmp_path / "folder.jsonl")  # fmt: skip
     want = read_log(tmp_path / "folder.jsonl")
-    for kind, path in _write_bags(tmp_path, frames).items():
+    for kind, path in write_bags(tmp_path, frames).items():
         pairs = BagPairs(path, "/stereo/left/image_raw", "/stereo/right/image_raw")
         track_images(pairs, paper_rig, bright_spot_detector, tmp_path / f"{kind}.jsonl")
         got = read_log(tmp_path / f"{kind}.jsonl")

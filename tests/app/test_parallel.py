@@ -7,9 +7,9 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from f2f_track.app.cli import main  # noqa: E402
-from f2f_track.app.parallel import run_tasks  # noqa: E402
-from f2f_track.errors import DependencyError, F2FError, LogFormatError  # noqa: E402
+from f2f_track.app.cli import main
+from f2f_track.app.parallel import run_tasks
+from f2f_track.errors import DependencyError, F2FError, LogFormatError
 
 
 def _square_after(x: int, delay_s: float) -> int:

@@ -15,6 +15,7 @@ from f2f_track.detect.cards import (
     check_fraction,
     checked_session,
     is_sha256,
+    region_card,
     sha256_file,
 )
 from f2f_track.errors import DetectorError
@@ -73,3 +74,10 @@ def test_a_model_file_that_is_not_the_cards_is_refused_before_onnxruntime_opens_
         checked_session(f, sha256_file(f), "card")
     with pytest.raises(DetectorError, match="is missing"):
         checked_session(tmp_path / "none.onnx", "0" * 64, "card")
+
+
+def test_a_region_detectors_card_checks_its_fractions_and_cast():
+    good = {"model": "m.onnx", "model_sha256": "a" * 64}
+    assert region_card(_Card, good, ("model",), ("pcutoff",), "card") == _Card("m.onnx", "a" * 64)
+    with pytest.raises(DetectorError, match="'pcutoff'"):
+        region_card(_Card, {**good, "pcutoff": 0.0}, ("model",), ("pcutoff",), "card")

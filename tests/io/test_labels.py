@@ -10,25 +10,11 @@ import pytest
 
 from f2f_track.errors import LogFormatError
 from f2f_track.io.labels import read_coco_keypoints
-
-NAMES = ["nose", "left_eye", "right_eye", "left_shoulder", "right_shoulder", "left_hip", "right_hip"]
-
-
-def _coco(tmp_path: Path, annotations, names=NAMES) -> Path:
-    doc = {"images": [{"id": 1, "file_name": "a.jpg"}], "categories": [{"id": 1, "keypoints": names}],
-           "annotations": annotations}  # fmt: skip
-    path = tmp_path / "labels.json"
-    path.write_text(json.dumps(doc))
-    return path
-
-
-def _person(lsx=120.0, rsx=80.0, v=2, box=(50, 50, 100, 200)):
-    kp = [100, 60, v, 110, 58, v, 90, 58, v, lsx, 100, v, rsx, 100, v, 115, 200, v, 85, 200, v]
-    return {"id": 7, "image_id": 1, "category_id": 1, "keypoints": kp, "bbox": list(box)}
+from tests.coco_labels import coco_file, coco_person
 
 
 def test_a_coco_person_maps_onto_our_six(tmp_path):
-    (p,) = read_coco_keypoints(_coco(tmp_path, [_person()]))
+    (p,) = read_coco_keypoints(coco_file(tmp_path, [coco_person()]))
     assert np.allclose(p.truth_px[0], [100, 58])  # eye midpoint, not the nose
     assert np.allclose(p.truth_px[1], [100, 100])  # shoulder midpoint
     assert np.allclose(p.truth_px[2:], [[120, 100], [80, 100], [115, 200], [85, 200]])
@@ -39,21 +25,21 @@ def test_a_coco_person_maps_onto_our_six(tmp_path):
 def test_names_of_other_layouts_read_with_the_same_map(tmp_path):
     aic = ["Right Shoulder", "Left Shoulder", "Right Hip", "Left Hip", "Neck"]
     kp = [80, 100, 1, 120, 100, 1, 85, 200, 1, 115, 200, 1, 100, 95, 1]
-    (p,) = read_coco_keypoints(_coco(tmp_path, [{"image_id": 1, "category_id": 1, "keypoints": kp}], aic))
+    (p,) = read_coco_keypoints(coco_file(tmp_path, [{"image_id": 1, "category_id": 1, "keypoints": kp}], aic))
     assert np.isnan(p.truth_px[0]).all()  # no eyes: the nose bridge is not scored
     assert np.allclose(p.truth_px[2], [120, 100]) and p.visible[2]  # no 2 anywhere: 1 means labelled
 
 
 def test_malformed_labels_name_the_file_and_annotation(tmp_path):
-    bad = _person()
+    bad = coco_person()
     bad["keypoints"] = bad["keypoints"][:-1]
     with pytest.raises(LogFormatError, match=r"labels.json: annotations\[0\]: 20 keypoint values"):
-        read_coco_keypoints(_coco(tmp_path, [bad]))
-    bad = _person()
+        read_coco_keypoints(coco_file(tmp_path, [bad]))
+    bad = coco_person()
     bad["keypoints"][3] = "x"
     with pytest.raises(LogFormatError, match=r"annotations\[0\] keypoints\[3\]"):
-        read_coco_keypoints(_coco(tmp_path, [bad]))
-    path = _coco(tmp_path, [_person()])
+        read_coco_keypoints(coco_file(tmp_path, [bad]))
+    path = coco_file(tmp_path, [coco_person()])
     doc = json.loads(path.read_text())
     doc["images"][0]["file_name"] = "../../etc/passwd"
     path.write_text(json.dumps(doc))

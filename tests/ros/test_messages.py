@@ -3,31 +3,14 @@ standard messages, read back with rosbags' types and compared with the JSON log.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 pytest.importorskip("rosbags")
 
-from f2f_track.ros import ros_pose_covariance, typestore  # noqa: E402
+from f2f_track.ros import ros_pose_covariance, typestore
 
-N_FRAMES = 30
-
-
-@pytest.fixture(scope="module")
-def dive_bag(tmp_path_factory, paper_rig):
-    """A rendered hovering dive as a rosbag2 (MCAP): images and camera_info of both cameras."""
-    from f2f_track.ros.bag import write_stereo_bag
-    from f2f_track.sim.detector import DetectorModel
-    from f2f_track.sim.scenarios import SCENARIOS, make_scenario
-    from f2f_track.sim.scenes import scenario_frames
-
-    spec = dataclasses.replace(SCENARIOS["station_keeping"], duration_s=N_FRAMES / 15.0)
-    sc = make_scenario(spec, paper_rig, DetectorModel(), seed=3)
-    path = tmp_path_factory.mktemp("bags") / "dive"
-    assert write_stereo_bag(path, scenario_frames(sc, seed=3), paper_rig) == N_FRAMES
-    return path
+from .conftest import N_FRAMES
 
 
 def test_the_ros_covariance_is_translation_first_about_the_parent_axes():

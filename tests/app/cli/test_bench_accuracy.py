@@ -1,15 +1,6 @@
 """The data-only bound of the motion-capture bench: what the data alone allow."""
 
-import numpy as np
-
-
-def _metrics(status, dt=0.1):
-    from f2f_track.app.evaluation import FrameMetrics
-
-    n = len(status)
-    nan = np.full(n, np.nan)
-    return FrameMetrics("tracker", 100.0 + dt * np.arange(n), nan, nan, nan, np.array(status, dtype=object),
-                        np.full(n, 1e-3))  # fmt: skip
+from tests.app.frame_metrics import frame_metrics
 
 
 def test_the_mocap_report_names_why_a_run_was_unavailable():
@@ -17,8 +8,8 @@ def test_the_mocap_report_names_why_a_run_was_unavailable():
     from f2f_track.app.cli.bench_accuracy import unavailable_lines
     from f2f_track.app.evaluation import summarize
 
-    low = summarize(_metrics(["tracking"] * 15 + ["lost"] * 3 + ["initializing"] * 2))
-    full = summarize(_metrics(["tracking"] * 20))
+    low = summarize(frame_metrics(["tracking"] * 15 + ["lost"] * 3 + ["initializing"] * 2))
+    full = summarize(frame_metrics(["tracking"] * 20))
     rows = [MocapRow("take_a", "side_on", 2.0, (low,), 1.0, {}, 1.0, {"lost": 0.3, "initializing": 0.2},
                      {"initializations": 2, "lost": 1, "mirror_flips": 0, "mirror_flips_refused": 0}),
             MocapRow("take_b", "side_on", 2.0, (full,), 1.0, {}, 1.0, {}, {"initializations": 1})]  # fmt: skip

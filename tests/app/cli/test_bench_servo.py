@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from f2f_track.app.cli import main  # noqa: E402
+from f2f_track.app.cli import main
 
 
 def test_bench_servo_grid_in_parallel_equals_the_serial_run(tmp_path, capsys):

@@ -3,25 +3,13 @@
 
 import numpy as np
 import pytest
-import yaml
 
 from f2f_track import CalibrationError, triangulate
 from f2f_track.io import load_rig
 from f2f_track.sim.frames import project_stereo
 
 from ...conftest import CALIB
-
-
-def _points(rng):
-    return np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(1.0, 3.0, 6)])
-
-
-def _edit_yaml(tmp_path, src, edit, name="bad.yaml"):
-    doc = yaml.safe_load((CALIB / src).read_text())
-    edit(doc)
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(doc))
-    return path
+from .helpers import edit_yaml, points
 
 
 def _set_T(doc, T):
@@ -44,7 +32,7 @@ KALIBR_CASES = {
 @pytest.mark.parametrize("case", KALIBR_CASES)
 def test_malformed_kalibr_names_field(case, tmp_path):
     edit, field, match = KALIBR_CASES[case]
-    path = _edit_yaml(tmp_path, "paper_640x480.kalibr.yaml", edit)
+    path = edit_yaml(tmp_path, "paper_640x480.kalibr.yaml", edit)
     with pytest.raises(CalibrationError, match=match) as info:
         load_rig(path)
     assert info.value.field == field and info.value.source == str(path)
@@ -61,7 +49,7 @@ REAL = {
 def test_real_kalibr_rigs(shared_calib, name, baseline_m, rng):
     rig = load_rig(shared_calib / name)
     assert rig.baseline_m == pytest.approx(baseline_m, abs=5e-4)
-    P = _points(rng) * [0.5, 0.3, 1.0]
+    P = points(rng) * [0.5, 0.3, 1.0]
     left, right = project_stereo(rig, P)
     pts = triangulate(rig, left, right)
     assert pts.valid.all()

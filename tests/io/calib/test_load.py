@@ -12,37 +12,16 @@ from f2f_track.io.calib import detect_format
 from f2f_track.sim.frames import project_stereo
 
 from ...conftest import CALIB
-
-
-def _same_parameters(a: StereoRig, b: StereoRig, tol=1e-9):
-    for ca, cb in ((a.left, b.left), (a.right, b.right)):
-        assert ca.model == cb.model and ca.size == cb.size
-        np.testing.assert_allclose(ca.K, cb.K, rtol=0, atol=tol)
-        np.testing.assert_allclose(ca.D, cb.D, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.R, b.R, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.T, b.T, rtol=0, atol=tol)
-
-
-def _points(rng):
-    return np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(1.0, 3.0, 6)])
-
-
-def _save_load(rig, fmt, tmp_path):
-    if fmt == "ros":
-        save_rig(rig, tmp_path / "l.yaml", "ros", right_path=tmp_path / "r.yaml")
-        return load_rig(tmp_path / "l.yaml", tmp_path / "r.yaml")
-    path = tmp_path / ("rig.xml" if fmt == "opencv-xml" else "rig.yaml")
-    save_rig(rig, path, "opencv" if fmt.startswith("opencv") else fmt)
-    return load_rig(path)
+from .helpers import points, same_parameters, save_load
 
 
 @pytest.mark.parametrize("name", ["aqua9_1600x1200", "paper_640x480", "wide6_1280x720"])
 @pytest.mark.parametrize("fmt", ["opencv", "opencv-xml", "ros", "kalibr"])
 def test_round_trip_keeps_parameters_and_triangulations(name, fmt, tmp_path, rng):
     rig = load_rig(CALIB / f"{name}.yaml")
-    back = _save_load(rig, fmt, tmp_path)
-    _same_parameters(rig, back)
-    P = _points(rng)
+    back = save_load(rig, fmt, tmp_path)
+    same_parameters(rig, back)
+    P = points(rng)
     left, right = project_stereo(rig, P)
     np.testing.assert_allclose(triangulate(back, left, right).P_cam, triangulate(rig, left, right).P_cam, atol=1e-9)
 
@@ -50,8 +29,8 @@ def test_round_trip_keeps_parameters_and_triangulations(name, fmt, tmp_path, rng
 @pytest.mark.parametrize("name", ["aqua9_1600x1200", "paper_640x480", "wide6_1280x720"])
 def test_shipped_formats_agree(name):
     a = load_rig(CALIB / f"{name}.yaml")
-    _same_parameters(a, load_rig(CALIB / f"{name}_left.ros.yaml", CALIB / f"{name}_right.ros.yaml"))
-    _same_parameters(a, load_rig(CALIB / f"{name}.kalibr.yaml"))
+    same_parameters(a, load_rig(CALIB / f"{name}_left.ros.yaml", CALIB / f"{name}_right.ros.yaml"))
+    same_parameters(a, load_rig(CALIB / f"{name}.kalibr.yaml"))
 
 
 def test_detect_format():

@@ -4,19 +4,11 @@
 import numpy as np
 import pytest
 
-from f2f_track import CalibrationError, StereoRig
+from f2f_track import CalibrationError
 from f2f_track.io import load_rig
 
 from ...conftest import CALIB
-
-
-def _same_parameters(a: StereoRig, b: StereoRig, tol=1e-9):
-    for ca, cb in ((a.left, b.left), (a.right, b.right)):
-        assert ca.model == cb.model and ca.size == cb.size
-        np.testing.assert_allclose(ca.K, cb.K, rtol=0, atol=tol)
-        np.testing.assert_allclose(ca.D, cb.D, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.R, b.R, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.T, b.T, rtol=0, atol=tol)
+from .helpers import same_parameters
 
 
 def test_opencv_sample_two_files_and_namings(tmp_path, paper_rig):
@@ -35,7 +27,7 @@ def test_opencv_sample_two_files_and_namings(tmp_path, paper_rig):
     with pytest.raises(CalibrationError, match="image size missing"):
         load_rig(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml")
     rig = load_rig(tmp_path / "intrinsics.yml", tmp_path / "extrinsics.yml", image_size=(640, 480))
-    _same_parameters(rig, paper_rig)
+    same_parameters(rig, paper_rig)
 
 
 def test_cameramatrix_naming(tmp_path, paper_rig):
@@ -48,7 +40,7 @@ def test_cameramatrix_naming(tmp_path, paper_rig):
         fs.write(k, v)
     fs.write("size", np.array([[640, 480]], dtype=np.float64))
     fs.release()
-    _same_parameters(load_rig(tmp_path / "c.yaml"), paper_rig)
+    same_parameters(load_rig(tmp_path / "c.yaml"), paper_rig)
 
 
 def _edit_opencv(tmp_path, old, new):

@@ -5,42 +5,12 @@ import numpy as np
 import pytest
 import yaml
 
-from f2f_track import CalibrationError, StereoRig, triangulate
-from f2f_track.io import load_rig, save_rig
+from f2f_track import CalibrationError, triangulate
+from f2f_track.io import load_rig
 from f2f_track.sim.frames import project_stereo
 
 from ...conftest import CALIB
-
-
-def _same_parameters(a: StereoRig, b: StereoRig, tol=1e-9):
-    for ca, cb in ((a.left, b.left), (a.right, b.right)):
-        assert ca.model == cb.model and ca.size == cb.size
-        np.testing.assert_allclose(ca.K, cb.K, rtol=0, atol=tol)
-        np.testing.assert_allclose(ca.D, cb.D, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.R, b.R, rtol=0, atol=tol)
-    np.testing.assert_allclose(a.T, b.T, rtol=0, atol=tol)
-
-
-def _points(rng):
-    return np.column_stack([rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(1.0, 3.0, 6)])
-
-
-def _save_load(rig, fmt, tmp_path):
-    if fmt == "ros":
-        save_rig(rig, tmp_path / "l.yaml", "ros", right_path=tmp_path / "r.yaml")
-        return load_rig(tmp_path / "l.yaml", tmp_path / "r.yaml")
-    path = tmp_path / ("rig.xml" if fmt == "opencv-xml" else "rig.yaml")
-    save_rig(rig, path, "opencv" if fmt.startswith("opencv") else fmt)
-    return load_rig(path)
-
-
-def _edit_yaml(tmp_path, src, edit, name="bad.yaml"):
-    doc = yaml.safe_load((CALIB / src).read_text())
-    edit(doc)
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(doc))
-    return path
-
+from .helpers import edit_yaml, points, same_parameters, save_load
 
 ROS_CASES = {
     "unknown distortion model": ("right", lambda d: d.__setitem__("distortion_model", "kannala"), "distortion_model"),
@@ -56,7 +26,7 @@ ROS_CASES = {
 def test_malformed_ros_names_field(case, tmp_path):
     side, edit, field = ROS_CASES[case]
     left, right = CALIB / "paper_640x480_left.ros.yaml", CALIB / "paper_640x480_right.ros.yaml"
-    bad = _edit_yaml(tmp_path, (left if side == "left" else right).name, edit)
+    bad = edit_yaml(tmp_path, (left if side == "left" else right).name, edit)
     paths = (bad, right) if side == "left" else (left, bad)
     with pytest.raises(CalibrationError) as info:
         load_rig(*paths)
@@ -74,7 +44,7 @@ def test_real_ros_pair_with_rectifying_rotation(shared_calib, tmp_path, rng):
     assert np.degrees(np.arccos((np.trace(R1) - 1) / 2)) > 5
     np.testing.assert_allclose(rig.rectification.R1, R1, atol=1e-9)
     np.testing.assert_allclose(rig.rectification.R2, R2, atol=1e-9)
-    P = _points(rng)
+    P = points(rng)
     np.testing.assert_allclose(triangulate(rig, *project_stereo(rig, P)).P_cam, P, atol=1e-9)
-    back = _save_load(rig, "ros", tmp_path)
-    _same_parameters(rig, back)
+    back = save_load(rig, "ros", tmp_path)
+    same_parameters(rig, back)
