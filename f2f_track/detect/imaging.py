@@ -38,7 +38,7 @@ def _gray_world(image: np.ndarray, m: np.ndarray) -> np.ndarray:
 def gray_world(image: np.ndarray) -> np.ndarray:
     """White balance: each channel scaled so that the image's mean is grey (rounded and
     saturated to uint8). Through a per-channel lookup table: the same pixels as scaling the
-    whole image in float (``tests/test_imaging.py``), 0.7 ms instead of 6.5 for 640x480 here."""
+    whole image in float (``tests/detect/test_imaging.py``), 0.7 ms instead of 6.5 for 640x480 here."""
     return _gray_world(image, _means(image))
 
 

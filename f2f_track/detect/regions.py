@@ -80,7 +80,7 @@ class RegionDetector:
     of half the threads (one session shared by both views: onnxruntime's ``run`` may be called
     from two threads). On two cores that is one thread a view instead of two threads a view
     taking turns: small layers split over two threads wait on each other. The keypoints are the
-    same; ``tests/test_movenet.py`` compares them.
+    same; ``tests/detect/test_movenet.py`` compares them.
     """
 
     card = None
