@@ -158,7 +158,8 @@ class Tracker:
         self.stats["stereo_factors"] += n_stereo
         self.stats["mono_factors"] += n_mono
         track.solve(graph, values, track.stamps([FrameRef(i, t)], t), i, t, step, cfg.motion)
-        self.history.add(graph, values, [(keys.pose(i), track.pose), *track.keypoint_values(i)])
+        if self.history.keep:
+            self.history.add(graph, values, [(keys.pose(i), track.pose), *track.keypoint_values(i)])
         if n_stereo + n_mono:
             track.last_measured_t = t
         status = measured_status(t, n_stereo + n_mono, track.init_t, cfg.lifecycle)
