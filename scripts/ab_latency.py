@@ -8,7 +8,7 @@ Usage::
 
 Each checkout's ``f2f_track`` is copied into a temporary folder under its own name (every
 ``f2f_track`` in its source renamed), and both are imported side by side. Prints each version's
-median and 99th percentile (frames after the first 100) and their ratio, and in how many frames
+median and 99th percentile (frames after the first 100, or the first quarter of a shorter dive) and their ratio, and in how many frames
 the two gave the same setpoint.
 """
 
@@ -66,7 +66,8 @@ def main(argv: list[str] | None = None) -> int:
             a, b = out["before"], out["after"]
             same += (a is None and b is None) or (a is not None and b is not None
                                                   and np.array_equal(a.setpoint_px, b.setpoint_px))  # fmt: skip
-    ms = {k: np.array(v[100:]) * 1e3 for k, v in latency.items()}
+    warm = min(100, sc.t_s.size // 4)  # after the initialisation
+    ms = {k: np.array(v[warm:]) * 1e3 for k, v in latency.items()}
     for k, v in ms.items():
         print(f"{k:7} update() median {np.median(v):.3f} ms  p99 {np.percentile(v, 99):.3f} ms")
     print(f"after / before: median {np.median(ms['after']) / np.median(ms['before']):.3f}, p99 "
