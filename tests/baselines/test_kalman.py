@@ -93,3 +93,33 @@ def test_the_kalman_depth_variance_is_the_stereo_formula(paper_rig):
     sigma_z = Z**2 / (rect.f_px * rect.baseline_m) * np.sqrt(2.0) * 2.0
     assert np.sqrt(C[2, 2]) == pytest.approx(sigma_z, rel=1e-9)
     assert np.sqrt(C[0, 0]) == pytest.approx(Z * 2.0 / rect.f_px, rel=1e-9)  # lateral: Z sigma / f
+
+
+def test_a_constant_velocity_target_is_coasted_at_v_dt(paper_rig):
+    """For any constant velocity and frame interval: once the filters have followed the body,
+    a frame without detections moves every keypoint (so the body frame) by v * dt."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from f2f_track.baselines.kalman import KalmanBaseline
+    from f2f_track.geometry.body import transform_points
+
+    speed = st.floats(-0.1, 0.1)  # the body stays in view over the run
+
+    @settings(max_examples=25, deadline=None, derandomize=True)
+    @given(st.tuples(speed, speed, speed), st.floats(1 / 30, 1 / 5))
+    def check(v, dt):
+        v = np.asarray(v)
+        kf = KalmanBaseline(paper_rig, sigma_px=0.2)
+        start = transform_points(canonical_body2cam("upright_facing", 3.0), mean_shape())
+        est = None
+        for j in range(30):
+            est = kf.update(j * dt, *project_stereo(paper_rig, start + v * j * dt))
+        nothing = np.full((6, 3), np.nan)
+        for j in range(30, 33):
+            before = est.body2cam[:3, 3]
+            est = kf.update(j * dt, nothing, nothing)
+            assert est.status == "coasting"
+            np.testing.assert_allclose(est.body2cam[:3, 3] - before, v * dt, atol=2e-4 + 0.03 * np.abs(v).max() * dt)
+
+    check()

@@ -91,3 +91,34 @@ def test_shape_too_large_for_the_standoff_is_a_geometry_error():
     shape[5, 2] += 3.0  # a keypoint 3 m in front of the chest: behind the camera when facing it
     with pytest.raises(GeometryError, match="behind the camera"):
         facing_body2cam(shape, 2.0)
+
+
+def test_the_body_frame_and_the_setpoint_move_with_the_body():
+    """Equivariance, for any body shape and any rigid motion T: ``body_frame(T P) = T body_frame(P)``,
+    so the body-frame shape and the setpoint made from it are the same wherever the body is."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from f2f_track.geometry.se3 import so3_exp
+    from f2f_track.ibvs.setpoint import setpoint
+    from f2f_track.io import load_rig
+    from f2f_track.sim.scenarios import sample_shape
+
+    from ..conftest import CALIB
+
+    camera = load_rig(CALIB / "paper_640x480.yaml").left
+    vec = st.tuples(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0), st.floats(-3.0, 3.0))
+
+    @settings(max_examples=80, deadline=None, derandomize=True)
+    @given(st.integers(0, 10_000), vec, vec)
+    def check(seed, w, t):
+        P = transform_points(canonical_body2cam("upright_facing", 2.5), sample_shape(np.random.default_rng(seed)))
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = so3_exp(w), t
+        B, TB = body_frame(P), body_frame(transform_points(T, P))
+        np.testing.assert_allclose(TB, T @ B, atol=1e-9)
+        shape, moved_shape = (transform_points(invert_transform(F), Q) for F, Q in ((B, P), (TB, transform_points(T, P))))
+        np.testing.assert_allclose(moved_shape, shape, atol=1e-9)
+        np.testing.assert_allclose(setpoint(moved_shape, camera, 2.0).px, setpoint(shape, camera, 2.0).px, atol=1e-6)
+
+    check()

@@ -11,6 +11,7 @@ import pytest
 from f2f_track import KeypointError, PointStatus, triangulate
 from f2f_track.anthropometry import mean_shape
 from f2f_track.geometry.body import transform_points
+from f2f_track.geometry.stereo import MAX_EPIPOLAR_RAD
 from f2f_track.sim.frames import add_pixel_noise, project_stereo
 from f2f_track.sim.poses import CANONICAL_POSES, canonical_body2cam
 
@@ -90,3 +91,73 @@ def test_bad_arrays_raise_with_index(paper_rig):
         triangulate(paper_rig, left, right)
     with pytest.raises(KeypointError, match=r"left: expected shape"):
         triangulate(paper_rig, left[:5], right)
+
+
+def _rig_strategy():
+    """Valid rigs: focal lengths, principal points, distortion, baselines and a right camera
+    turned and offset a little, as real calibrations are."""
+    from hypothesis import strategies as st
+
+    from f2f_track import Camera, StereoRig
+    from f2f_track.geometry.se3 import so3_exp
+
+    def build(f, dcx, dcy, k1, k2, p1, p2, baseline, rot, ty, tz, df):
+        w, h = 1280, 960
+        cams = []
+        for g in (f, f * (1 + df)):
+            K = np.array([[g, 0, w / 2 + dcx], [0, g, h / 2 + dcy], [0, 0, 1.0]])
+            cams.append(Camera(K, np.array([k1, k2, p1, p2, 0.0]), (w, h)))
+        return StereoRig(cams[0], cams[1], so3_exp(np.radians(rot)), np.array([-baseline, ty * baseline, tz * baseline]))
+
+    small = st.floats(-1.0, 1.0)
+    return st.builds(build, st.floats(400.0, 1400.0), st.floats(-30, 30), st.floats(-30, 30), st.floats(-0.3, 0.05),
+                     st.floats(-0.02, 0.08), st.floats(-1e-3, 1e-3), st.floats(-1e-3, 1e-3), st.floats(0.06, 0.5),
+                     st.tuples(small, small, small), st.floats(-0.05, 0.05), st.floats(-0.05, 0.05),
+                     st.floats(-0.02, 0.02))  # fmt: skip
+
+
+def _raw_from_rectified(rig, view: str, uv_rect):
+    """Raw pixels of rectified pixels (N, 2) of one view: the ray through the rectified camera,
+    turned back into the view's own frame and projected through its lens."""
+    rect = rig.rectification
+    R, P, cam = (rect.R1, rect.P1, rig.left) if view == "left" else (rect.R2, rect.P2, rig.right)
+    rays = np.column_stack([uv_rect, np.ones(len(uv_rect))]) @ np.linalg.inv(P[:, :3]).T
+    return cam.project(rays @ R)  # R^T ray, row-wise
+
+
+def test_projected_points_triangulate_back_for_any_rig_and_any_vertical_disagreement_within_the_gate():
+    """For any valid rig, points projected into both views and pulled apart vertically by up to
+    the epipolar gate (half up in one view, half down in the other) triangulate back to
+    themselves: the vertical coordinate is the two views' mean. Pulled by the full amount in one
+    view only, the point moves by half of it; beyond the gate, it is refused."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+    @given(_rig_strategy(), st.floats(-1.0, 1.0), st.integers(0, 10_000))
+    def check(rig, fraction, seed):
+        rng = np.random.default_rng(seed)
+        rect = rig.rectification
+        gate = MAX_EPIPOLAR_RAD * rect.f_px
+        Z = rng.uniform(1.5, 6.0, 6)
+        uv = rng.uniform([0.35, 0.35], [0.65, 0.65], (6, 2)) * rig.size  # well inside both images
+        X_rect = np.column_stack([(uv - rect.P1[:2, 2]) * Z[:, None] / rect.f_px, Z])
+        P_cam = X_rect @ rect.R1  # the points, left optical frame
+        uvL = X_rect[:, :2] / Z[:, None] * rect.f_px + rect.P1[:2, 2]
+        uvR = uvL - np.column_stack([rect.f_px * rect.baseline_m / Z, np.zeros(6)])
+        d = 0.95 * fraction * gate
+        left = np.column_stack([_raw_from_rectified(rig, "left", uvL + [0.0, d / 2]), np.ones(6)])
+        right = np.column_stack([_raw_from_rectified(rig, "right", uvR - [0.0, d / 2]), np.ones(6)])
+        pts = triangulate(rig, left, right)
+        assert pts.valid.all()
+        np.testing.assert_allclose(pts.P_cam, P_cam, atol=1e-6 * Z.max(), rtol=1e-7)
+        np.testing.assert_allclose(pts.epipolar_px, d, atol=1e-6)
+        exact_left = np.column_stack([_raw_from_rectified(rig, "left", uvL), np.ones(6)])
+        one_view = np.column_stack([_raw_from_rectified(rig, "right", uvR - [0.0, d]), np.ones(6)])
+        moved = triangulate(rig, exact_left, one_view)
+        expected_y = X_rect[:, 1] - 0.5 * d * Z / rect.f_px  # half the disagreement, at the point's depth
+        np.testing.assert_allclose((moved.P_cam @ rect.R1.T)[:, 1], expected_y, atol=1e-6 * Z.max())
+        beyond = np.column_stack([_raw_from_rectified(rig, "right", uvR - [0.0, 1.05 * gate]), np.ones(6)])
+        assert (triangulate(rig, exact_left, beyond).status == int(PointStatus.EPIPOLAR)).all()
+
+    check()

@@ -94,3 +94,33 @@ def test_bad_input(kwargs, match):
     args = {"xy": np.zeros((6, 2)), "Z": np.full(6, 2.0), "xy_star": np.zeros((6, 2)), "Z_star": np.full(6, 2.0)}
     with pytest.raises(ValueError, match=match):
         ibvs_twist(**(args | kwargs))
+
+
+def test_each_interaction_is_built_at_its_own_features_and_depths(rng):
+    """``current``: L at s and Z; ``desired``: at s* and Z*; ``mean``: the average of the two
+    (Chaumette & Hutchinson 2006), each with its own depths; the twist is -gain pinv(L) e."""
+    P = np.column_stack([rng.uniform(-0.3, 0.3, (6, 2)), rng.uniform(1.5, 2.5, 6)])
+    xy, Z = _features(P)
+    xy_star, Z_star = xy + rng.normal(0, 0.05, xy.shape), Z + rng.uniform(0.5, 1.0, 6)
+    L_cur, L_des = interaction_matrix(xy, Z), interaction_matrix(xy_star, Z_star)
+    e = (xy - xy_star).reshape(-1)
+    for interaction, L in (("current", L_cur), ("desired", L_des), ("mean", 0.5 * (L_cur + L_des))):
+        twist, error, got = ibvs_twist(xy, Z, xy_star, Z_star, gain=0.7, interaction=interaction)
+        np.testing.assert_allclose(got, L, atol=1e-12)
+        np.testing.assert_allclose(error, e, atol=1e-15)
+        np.testing.assert_allclose(twist, -0.7 * np.linalg.pinv(L) @ e, atol=1e-12)
+    assert np.abs(L_cur - L_des).max() > 0.1  # the three differ: a swapped depth or feature shows
+
+
+def test_the_interaction_matrix_is_the_image_motion_of_a_camera_twist(rng):
+    """ds/dt = L v: a point's normalised image motion, finite-differenced over a small camera
+    motion, against L times the twist (camera frame, linear then angular)."""
+    from f2f_track.geometry.se3 import exp_twist
+
+    P = np.column_stack([rng.uniform(-0.4, 0.4, (6, 2)), rng.uniform(1.0, 3.0, 6)])
+    v = rng.normal(0, 1, 6)
+    dt = 1e-6
+    T = exp_twist(v, dt)  # the camera's new pose in its old frame
+    P_new = (P - T[:3, 3]) @ T[:3, :3]  # the points in the moved camera's frame
+    ds = ((P_new[:, :2] / P_new[:, 2:]) - (P[:, :2] / P[:, 2:])).reshape(-1) / dt
+    np.testing.assert_allclose(interaction_matrix(P[:, :2] / P[:, 2:], P[:, 2]) @ v, ds, rtol=1e-4, atol=1e-5)

@@ -45,3 +45,20 @@ def test_setpoint_places_anchor_on_axis(paper_rig, anchor):
 def test_setpoint_rejects_bad_standoff(standoff_m):
     with pytest.raises(ValueError, match="standoff_m"):
         facing_body2cam(mean_shape(), standoff_m)
+
+
+@pytest.mark.parametrize("anchor", ["centroid", "nose_bridge"])
+def test_the_held_setpoint_keeps_the_turn_and_puts_the_anchor_where_the_facing_one_does(paper_rig, anchor):
+    from f2f_track.geometry.se3 import so3_exp
+    from f2f_track.ibvs.setpoint import held_setpoint
+    from f2f_track.keypoints import NOSE_BRIDGE
+
+    shape = mean_shape()
+    R = so3_exp([0.1, 0.6, -0.05]) @ FACING_ROTATION  # turned 35 degrees from facing
+    held = held_setpoint(shape, R, paper_rig.left, 2.0, anchor)
+    anchor_point = held.P_cam.mean(axis=0) if anchor == "centroid" else held.P_cam[NOSE_BRIDGE]
+    np.testing.assert_allclose(anchor_point, [0.0, 0.0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(held.body2cam[:3, :3], R, atol=1e-12)
+    np.testing.assert_allclose(held.P_cam, shape @ R.T + held.body2cam[:3, 3], atol=1e-12)
+    facing = held_setpoint(shape, FACING_ROTATION, paper_rig.left, 2.0, anchor)  # held facing = the setpoint
+    np.testing.assert_allclose(facing.px, setpoint(shape, paper_rig.left, 2.0, anchor).px, atol=1e-9)

@@ -201,3 +201,31 @@ def test_a_logged_estimate_reads_back_and_a_partial_one_is_refused(log_path):
     _edit(log_path, 2, lambda s: json.dumps({k: v for k, v in json.loads(s).items() if k != "estimate"}))
     with pytest.raises(LogFormatError, match=f"estimate in {len(lines) - 2} of {len(lines) - 1} frames"):
         read_log(log_path)
+
+
+def _position(path, where: str) -> int:
+    """The line number (1-based) of the first, a middle or the last frame line."""
+    n = len(_lines(path))
+    return {"first": 2, "middle": n // 2, "last": n}[where]
+
+
+@pytest.mark.parametrize("where", ["first", "middle", "last"])
+@pytest.mark.parametrize("damage", ["truncated", "duplicated", "reordered"])
+def test_a_damaged_line_anywhere_is_refused_with_its_line_named(log_path, where, damage):
+    """A crash mid-write cuts a line; a careless merge duplicates or reorders lines. Wherever it
+    is, the reader names that line (a duplicate or a swap is seen at the second of the two)."""
+    lines = _lines(log_path)
+    j = _position(log_path, where) - 1  # index of the damaged line
+    if damage == "truncated":
+        lines[j] = lines[j][: len(lines[j]) // 2]
+        expect = j + 1
+    elif damage == "duplicated":
+        lines.insert(j + 1, lines[j])
+        expect = j + 2
+    else:  # the line and the one before it exchanged (the last with the one before it)
+        k = j if j > 1 else j + 1
+        lines[k - 1], lines[k] = lines[k], lines[k - 1]
+        expect = k  # the frame counter breaks at the first of the two, now out of place
+    log_path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(LogFormatError, match=rf"dive.jsonl:{expect} \(frame \d+\): "):
+        read_log(log_path)

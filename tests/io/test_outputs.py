@@ -182,3 +182,21 @@ def test_a_result_bag_replaces_only_a_rosbag2_folder_and_only_with_force(tmp_pat
     (tmp_path / "link").symlink_to(bag)
     with pytest.raises(OutputError):
         check_bag_output(tmp_path / "link", force=True)
+
+
+def test_ctrl_c_inside_an_atomic_write_leaves_the_previous_file_and_nothing_else(tmp_path, monkeypatch):
+    import pathlib
+
+    path = tmp_path / "metrics.json"
+    atomic_text(path, '{"old": 1}')
+    real = pathlib.Path.write_text
+
+    def interrupted(self, data, *args, **kwargs):
+        real(self, data[: len(data) // 2], *args, **kwargs)  # half written, then Ctrl-C
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pathlib.Path, "write_text", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        atomic_text(path, '{"new": 2, "padding": "' + "x" * 1000 + '"}')
+    monkeypatch.undo()
+    assert path.read_text() == '{"old": 1}' and _leftovers(tmp_path) == []

@@ -63,3 +63,37 @@ def test_malformed_slam_calibrations_name_file_and_field(tmp_path):
         load_rig(dso)
     (dso / "calib.yaml").write_text("T_cam1_cam0: [1, 0, 0, -0.1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n")
     assert load_rig(dso / "camera0.txt").T[0] == pytest.approx(-0.1)
+
+
+def _orbslam3_text(rig, kannala: bool = False) -> str:
+    """An ORB-SLAM3 (File.version 1.0) settings file of ``rig``, as ORB-SLAM3's examples write it:
+    ``Stereo.T_c1_c2`` is the right camera's pose in the left's frame, the inverse of camL2camR."""
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = rig.R, rig.T
+    c1_c2 = np.linalg.inv(T)
+    lines = ['%YAML:1.0', 'File.version: "1.0"', f'Camera.type: "{"KannalaBrandt8" if kannala else "PinHole"}"',
+             f"Camera.width: {rig.size[0]}", f"Camera.height: {rig.size[1]}"]  # fmt: skip
+    names = ("k1", "k2", "k3", "k4") if kannala else ("k1", "k2", "p1", "p2", "k3")
+    for n, cam in ((1, rig.left), (2, rig.right)):
+        K = cam.K
+        lines += [f"Camera{n}.fx: {float(K[0, 0])!r}", f"Camera{n}.fy: {float(K[1, 1])!r}", f"Camera{n}.cx: {float(K[0, 2])!r}",
+                  f"Camera{n}.cy: {float(K[1, 2])!r}"] + [f"Camera{n}.{k}: {float(d)!r}" for k, d in zip(names, cam.D, strict=False)]
+    data = ", ".join(repr(float(x)) for x in c1_c2.ravel())
+    lines += ["Stereo.T_c1_c2: !!opencv-matrix", "   rows: 4", "   cols: 4", "   dt: d", f"   data: [{data}]"]
+    return "\n".join(lines) + "\n"
+
+
+def test_an_orbslam3_file_gives_back_the_full_extrinsics_and_both_cameras(tmp_path, strong_rig):
+    """A rig with a rectifying rotation of about 6 degrees, written as ORB-SLAM3 settings and read
+    back: the whole of R and T (not only the baseline's sign or norm), and each camera."""
+    path = tmp_path / "orbslam3.yaml"
+    path.write_text(_orbslam3_text(strong_rig))
+    rig = load_rig(path)
+    np.testing.assert_allclose(rig.R, strong_rig.R, atol=1e-12)
+    np.testing.assert_allclose(rig.T, strong_rig.T, atol=1e-12)
+    assert _rot_deg(strong_rig.R) > 1.0 and np.abs(strong_rig.T[1:]).max() > 1e-3  # a test that can fail
+    for got, want in ((rig.left, strong_rig.left), (rig.right, strong_rig.right)):
+        np.testing.assert_allclose(got.K, want.K, atol=1e-12)
+        np.testing.assert_allclose(got.D[:5], want.D[:5], atol=1e-12)
+        assert not got.D[5:].any() and not want.D[5:].any()
+    assert rig.size == strong_rig.size
