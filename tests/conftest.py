@@ -16,8 +16,20 @@ from f2f_track.io import load_rig
 
 REPO = Path(__file__).resolve().parent.parent
 CALIB = REPO / "calib"
-SHARED_CALIB = REPO.parent / "shared" / "data" / "calib-real"
-PEOPLE = REPO.parent / "shared" / "data" / "people-dev"
+
+
+def _shared_data() -> Path:
+    """``../shared/data`` beside the checkout, or beside a folder above it (a copy of the
+    checkout inside it, as the mutation runs make, finds the same data)."""
+    for parent in REPO.parents:
+        if (parent / "shared" / "data").is_dir():
+            return parent / "shared" / "data"
+    return REPO.parent / "shared" / "data"
+
+
+SHARED_DATA = _shared_data()
+SHARED_CALIB = SHARED_DATA / "calib-real"
+PEOPLE = SHARED_DATA / "people-dev"
 PEOPLE_LABELS = {
     "ochuman": "ochuman/test_ochuman.json",
     "crowdpose": "crowdpose/test_crowdpose.json",

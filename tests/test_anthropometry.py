@@ -6,9 +6,9 @@ import pytest
 from f2f_track.anthropometry import SEGMENTS, citation, mean_shape, segment_stats, shape_from_segments
 from f2f_track.geometry.body import body_frame
 
-from .conftest import REPO
+from .conftest import REPO, SHARED_DATA
 
-ANSUR = REPO.parent / "shared" / "data" / "ansur2"
+ANSUR = SHARED_DATA / "ansur2"
 
 
 def test_groups_and_sizes():

@@ -15,10 +15,10 @@ from f2f_track.metrics import rotation_error_deg
 from f2f_track.sim.mocap import JointMap, mocap_scenario, place_take, resolve_joints, take_keypoints
 from f2f_track.sim.poses import CANONICAL_POSES
 
-from ..conftest import REPO
+from ..conftest import SHARED_DATA
 from ..io.test_bvh import TINY, _rows
 
-MOCAP = REPO.parent / "shared" / "data" / "mocap"
+MOCAP = SHARED_DATA / "mocap"
 
 
 def test_joints_by_role_and_the_nose_in_the_head_frame():

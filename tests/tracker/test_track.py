@@ -23,9 +23,9 @@ from f2f_track.tracker.mirror import MirrorTest
 from f2f_track.tracker.state import CameraStep, FrameRef, KeptFrame
 from f2f_track.tracker.track import Track, new_smoother
 
-from ..conftest import REPO
+from ..conftest import SHARED_DATA
 
-MOCAP = REPO.parent / "shared" / "data" / "mocap"
+MOCAP = SHARED_DATA / "mocap"
 
 
 def _run(rig, sc, **config):
