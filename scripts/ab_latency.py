@@ -8,8 +8,8 @@ Usage::
 
 Each checkout's ``f2f_track`` is copied into a temporary folder under its own name (every
 ``f2f_track`` in its source renamed), and both are imported side by side. Prints each version's
-median and 99th percentile (frames after the first 100, or the first quarter of a shorter dive) and their ratio, and in how many frames
-the two gave the same setpoint.
+median and 99th percentile (frames after the first 100, or the first quarter of a shorter dive)
+and their ratio, and in how many frames the two gave the same setpoint.
 """
 
 from __future__ import annotations

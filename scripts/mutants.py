@@ -12,7 +12,9 @@ Usage::
    deep under the tracker is then judged by the tests written for that part, not by every
    scenario that happens to pass through it.
 3. mutmut runs every mutant against its function's tests, stopping at the first that fails.
-   Results are kept in ``mutants/``: a rerun re-tests only the functions that changed.
+   Results are kept in ``mutants/``: a rerun re-tests the functions whose code changed (mutmut)
+   and those whose tests changed (a test added, removed or edited: this script resets their
+   mutants' verdicts, which mutmut would keep).
 
 Prints the score per module and in all (killed / (killed + survived + no tests + timeouts)), and
 writes it to ``mutants/score.json``; ``--survivors`` lists each survivor with its diff.
@@ -21,8 +23,11 @@ writes it to ``mutants/score.json``; ``--survivors`` lists each survivor with it
 from __future__ import annotations
 
 import argparse
+import ast
+import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -36,7 +41,7 @@ ALSO = {
     "f2f_track/geometry/": ["tests/geometry/"],
     "f2f_track/ibvs/": ["tests/ibvs/", "tests/tracker/test_control.py"],
     "f2f_track/graph/": ["tests/graph/"],
-    "f2f_track/tracker/": ["tests/tracker/test_core.py"],
+    "f2f_track/tracker/": ["tests/tracker/"],
     "f2f_track/io/calib/": ["tests/io/calib/"],
     "f2f_track/io/yaml_fields.py": ["tests/io/calib/"],
     "f2f_track/io/log.py": ["tests/io/test_outputs.py", "tests/fuzz/"],
@@ -64,17 +69,94 @@ def allowed(module: str) -> list[str]:
     return [own] + [t for prefix, tests in ALSO.items() if module.startswith(prefix) for t in tests]
 
 
-def select_tests(stats_path: Path) -> tuple[int, int]:
+def select_tests(stats: dict) -> tuple[int, int]:
     """Keep each function's own tests in mutmut's stats; ``(tests before, after)`` in all."""
-    stats = json.loads(stats_path.read_text())
     before = after = 0
     for name, tests in stats["tests_by_mangled_function_name"].items():
         keep = allowed(module_of(name))
-        mine = [t for t in tests if any(t.split("::")[0].startswith(k) for k in keep)]
+        mine = sorted(t for t in tests if any(t.split("::")[0].startswith(k) for k in keep))
         before, after = before + len(tests), after + len(mine)
         stats["tests_by_mangled_function_name"][name] = mine
-    stats_path.write_text(json.dumps(stats, indent=4))
     return before, after
+
+
+def test_digests(stats: dict) -> dict[str, dict[str, str]]:
+    """Per function, a digest of each of its tests' source (a test's own function body)."""
+    bodies: dict[str, dict[str, str]] = {}
+    for f in sorted({t.split("::")[0] for ts in stats["tests_by_mangled_function_name"].values() for t in ts}):
+        path, bodies[f] = ROOT / f, {}
+        if path.is_file():
+            text = path.read_text()
+            for node in ast.walk(ast.parse(text)):
+                if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    seg = ast.get_source_segment(text, node) or ""
+                    bodies[f][node.name] = hashlib.sha256(seg.encode()).hexdigest()[:16]
+    out = {}
+    for name, tests in stats["tests_by_mangled_function_name"].items():
+        out[name] = {t: bodies[t.split("::")[0]].get(t.split("::")[-1].split("[")[0], "") for t in tests}
+    return out
+
+
+def reset_changed(old: dict, new: dict) -> tuple[int, int]:
+    """Re-test what a change of tests can change (mutmut keeps a verdict while the function's own
+    code is unchanged): a function that gained tests has its survivors re-tested; one that lost or
+    changed a test, all its mutants. Returns how many of each."""
+    gained, changed = set(), set()
+    for name, tests in new.items():
+        before = old.get(name, {})
+        if any(tests.get(t) != h for t, h in before.items()):
+            changed.add(name)
+        elif tests.keys() - before.keys():
+            gained.add(name)
+    from mutmut.stats import status_by_exit_code
+
+    n_gained = reset(lambda key, code: key.split("__mutmut_")[0] in gained and status_by_exit_code[code] != "killed")
+    return n_gained, reset(lambda key, code: key.split("__mutmut_")[0] in changed)
+
+
+def reset_unkilled() -> int:
+    from mutmut.stats import status_by_exit_code
+
+    return reset(lambda key, code: status_by_exit_code[code] != "killed")
+
+
+def reset(should) -> int:
+    count = 0
+    for meta in (ROOT / "mutants").rglob("*.meta"):
+        data = json.loads(meta.read_text())
+        codes = data.get("exit_code_by_key", {})
+        hit = [k for k, v in codes.items() if v is not None and should(k, v)]
+        for k in hit:
+            codes[k] = None
+        if hit:
+            meta.write_text(json.dumps(data, indent=4))
+            count += len(hit)
+    return count
+
+
+def prepare() -> None:
+    """mutmut's stats pass on the full, unfiltered record (kept in stats-all.json: mutmut adds
+    only new tests to its record, so a filtered one would lose the rest), then the filter."""
+    mutants = ROOT / "mutants"
+    stats_path, raw_path, digests_path = (mutants / n for n in ("mutmut-stats.json", "stats-all.json",
+                                                                "tests-digest.json"))  # fmt: skip
+    if raw_path.exists():
+        shutil.copyfile(raw_path, stats_path)
+    with open(mutants / "run.log", "w") as f:  # the filter matches no mutant, so mutmut stops there
+        subprocess.run([*MUTMUT, "run", "no-such-mutant"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
+    shutil.copyfile(stats_path, raw_path)
+    stats = json.loads(stats_path.read_text())
+    before, after = select_tests(stats)
+    stats_path.write_text(json.dumps(stats, indent=4))
+    print(f"tests per function: {before} calls recorded, {after} kept (each function's own module's tests)")
+    digests = test_digests(stats)
+    if digests_path.exists():
+        n_gained, n_changed = reset_changed(json.loads(digests_path.read_text()), digests)
+        print(f"re-tested for new tests: {n_gained} survivors; for changed or removed tests: {n_changed} mutants")
+    else:  # results from before the digests were kept: what was not killed is tried again
+        n = reset_unkilled()
+        print(f"mutants not killed, re-tested: {n}")
+    digests_path.write_text(json.dumps(digests, indent=1))
 
 
 def results() -> dict[str, str]:
@@ -112,10 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     if not args.survivors:
         (ROOT / "mutants").mkdir(exist_ok=True)
-        with open(log, "w") as f:  # the first pass; the filter matches no mutant, so mutmut stops there
-            subprocess.run([*MUTMUT, "run", "no-such-mutant"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
-        before, after = select_tests(ROOT / "mutants" / "mutmut-stats.json")
-        print(f"tests per function: {before} calls recorded, {after} kept (each function's own module's tests)")
+        prepare()
         with open(log, "a") as f:
             code = subprocess.run([*MUTMUT, "run", "--max-children", str(args.max_children)], cwd=ROOT, stdout=f,
                                   stderr=subprocess.STDOUT).returncode  # fmt: skip

@@ -103,11 +103,17 @@ def atomic_text(path, text: str, encoding: str = "utf-8") -> None:
 
 
 def atomic_image(path, image) -> None:
-    """Write an image with OpenCV (format by the extension), whole or not at all."""
+    """Write an image with OpenCV (format by the extension), whole or not at all; OutputError
+    where OpenCV cannot (an unknown extension, an empty image)."""
     import cv2
 
     with atomic_path(path) as tmp:
-        if not cv2.imwrite(str(tmp), image):
+        try:
+            written = cv2.imwrite(str(tmp), image)
+        except cv2.error as exc:
+            why = str(exc).strip().splitlines()[-1]
+            raise OutputError(f"{path}: OpenCV could not write this image ({why})") from None
+        if not written:
             raise OutputError(f"{path}: OpenCV could not write this image")
 
 

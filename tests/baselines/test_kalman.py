@@ -123,3 +123,104 @@ def test_a_constant_velocity_target_is_coasted_at_v_dt(paper_rig):
             np.testing.assert_allclose(est.body2cam[:3, 3] - before, v * dt, atol=2e-4 + 0.03 * np.abs(v).max() * dt)
 
     check()
+
+
+def _body(rig, z=2.5):
+    return setpoint(mean_shape(), rig.left, z).P_cam
+
+
+def test_the_kalman_measurement_covariance_is_the_stereo_model_off_axis_and_close(paper_rig):
+    """Rectified (x/z, y/z) have std sigma/f each and z std z^2 sqrt(2) sigma / (f B); mapped to
+    X = (a z, b z, z) through its Jacobian [[z, 0, a], [0, z, b], [0, 0, 1]], for a point off the
+    axis and closer than a metre."""
+    kb = KalmanBaseline(paper_rig, KalmanConfig(sigma_px=3.0))
+    rect = paper_rig.rectification
+    f, B, s = rect.f_px, rect.baseline_m, 3.0
+    for X_rect in (np.array([0.21, -0.17, 0.6]), np.array([-0.5, 0.4, 2.2])):
+        a, b, z = X_rect[0] / X_rect[2], X_rect[1] / X_rect[2], X_rect[2]
+        M = np.array([[z, 0, a], [0, z, b], [0, 0, 1.0]])
+        C_rect = M @ np.diag([(s / f) ** 2, (s / f) ** 2, (z * z * s * np.sqrt(2) / (f * B)) ** 2]) @ M.T
+        C = kb._measurement_cov(rect.R1.T @ X_rect)
+        np.testing.assert_allclose(rect.R1 @ C @ rect.R1.T, C_rect, rtol=1e-9, atol=1e-15)
+
+
+def test_a_new_filter_and_its_prediction_carry_the_configured_uncertainties(paper_rig):
+    """A filter starts at the measurement, still, with the measurement's covariance and
+    init_speed_sigma^2 on the velocity; a prediction over dt adds white-acceleration noise
+    q = accel^2 [[dt^4/4, dt^3/2], [dt^3/2, dt^2]] per axis."""
+    kb = KalmanBaseline(paper_rig, init_speed_sigma_mps=0.7, accel_sigma_mps2=0.3)
+    P = _body(paper_rig)
+    kb.update(0.0, *project_stereo(paper_rig, P))
+    kf = kb.filters[2]
+    R = kb._measurement_cov(kf.x[:3])
+    np.testing.assert_allclose(kf.P[3:, 3:], np.eye(3) * 0.49)
+    np.testing.assert_allclose(kf.P[:3, :3], R, rtol=1e-6)
+    dt = 0.25
+    nothing = np.full((6, 3), np.nan)
+    kb.update(dt, nothing, nothing)
+    q = 0.09 * np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+    np.testing.assert_allclose(kf.P[3:, 3:], np.eye(3) * (0.49 + q[1, 1]), rtol=1e-9)
+    np.testing.assert_allclose(np.diag(kf.P[:3, 3:]), 0.49 * dt + q[0, 1], rtol=1e-9)
+    np.testing.assert_allclose(kf.P[:3, :3], R + np.eye(3) * (0.49 * dt**2 + q[0, 0]), rtol=1e-6)
+
+
+def test_an_outlier_is_gated_and_the_other_keypoints_still_update(paper_rig):
+    kb = KalmanBaseline(paper_rig, sigma_px=0.5)
+    P = _body(paper_rig)
+    for j in range(20):
+        kb.update(j / 15, *project_stereo(paper_rig, P))
+    before = np.array([kf.x[:3] for kf in kb.filters])
+    moved = P + np.array([0.0, 0.0, 0.01])  # the body 1 cm farther
+    moved[0] += [0.0, 0.3, 0.0]  # and the nose 30 cm off: an outlier
+    est = kb.update(20 / 15, *project_stereo(paper_rig, moved))
+    after = np.array([kf.x[:3] for kf in kb.filters])
+    assert est.status == "tracking"
+    assert np.abs(after[0] - before[0]).max() < 0.005  # the outlier was gated
+    assert (after[1:, 2] - before[1:, 2] > 0.002).all()  # every other keypoint followed
+
+
+def test_the_kalman_estimate_carries_every_field_of_its_points(paper_rig):
+    kb = KalmanBaseline(paper_rig, standoff_m=1.5)
+    P = _body(paper_rig)
+    est = kb.update(0.0, *project_stereo(paper_rig, P))
+    sp = setpoint(est.shape_body, paper_rig.left, 1.5)
+    from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+
+    np.testing.assert_allclose(est.shape_body, transform_points(invert_transform(body_frame(P)), P), atol=1e-9)
+    np.testing.assert_allclose(est.setpoint_norm, sp.norm, atol=1e-9)
+    np.testing.assert_allclose(est.setpoint_depth_m, sp.depth_m, atol=1e-9)
+    np.testing.assert_allclose(est.setpoint_px, sp.px, atol=1e-6)
+    np.testing.assert_allclose(est.features_px, paper_rig.left.project(P), atol=1e-6)
+    np.testing.assert_allclose(est.depth_m, P[:, 2], atol=1e-9)
+    assert est.covariance is None
+
+
+def test_the_kalman_likelihood_cutoff_is_the_configured_one(paper_rig):
+    left, right = project_stereo(paper_rig, _body(paper_rig))
+    left[:, 2] = 0.3
+    assert KalmanBaseline(paper_rig).update(0.0, left, right) is not None
+    kb = KalmanBaseline(paper_rig, pcutoff=0.5)
+    assert kb.update(0.0, left, right) is None and all(kf is None for kf in kb.filters)
+
+
+def test_lost_exactly_lost_after_s_without_a_measurement_then_a_fresh_start(paper_rig):
+    kb = KalmanBaseline(paper_rig, lost_after_s=2.0)
+    frame = project_stereo(paper_rig, _body(paper_rig))
+    nothing = np.full((6, 3), np.nan)
+    kb.update(0.0, *frame)
+    kb.update(1.0, *frame)
+    assert kb.update(2.5, nothing, nothing).status == "coasting"
+    assert kb.update(3.0, nothing, nothing).status == "lost"  # 3.0 - 1.0 == 2.0: lost at the limit
+    assert all(kf is None for kf in kb.filters)  # restarted
+    assert kb.update(2.9, *frame) is None and kb.gate.rejected["timestamp jump"] == 1  # no running back
+    assert kb.update(3.1, *frame).status == "tracking"
+
+
+def test_after_a_clock_jump_the_clock_may_not_run_back(paper_rig):
+    frame = project_stereo(paper_rig, _body(paper_rig))
+    kb = KalmanBaseline(paper_rig)
+    kb.update(0.0, *frame)
+    assert kb.update(100.0, *frame) is None  # held back: a jump past max_jump_s
+    assert kb.update(100.1, *frame) is not None and kb.gate.restarts == 1  # the clock really moved
+    rejected = sum(kb.gate.rejected.values())
+    assert kb.update(100.05, *frame) is None and sum(kb.gate.rejected.values()) == rejected + 1

@@ -122,3 +122,58 @@ def test_the_body_frame_and_the_setpoint_move_with_the_body():
         np.testing.assert_allclose(setpoint(moved_shape, camera, 2.0).px, setpoint(shape, camera, 2.0).px, atol=1e-6)
 
     check()
+
+
+def _shape_in_its_body_frame():
+    S = mean_shape()
+    return transform_points(invert_transform(body_frame(S)), S)
+
+
+@pytest.mark.parametrize("anchor", ["centroid", "nose_bridge"])
+def test_facing_puts_the_anchor_on_the_optical_axis_at_the_standoff(anchor):
+    """The facing pose is the rotation diag(-1, 1, -1) and the translation that puts the anchor
+    (the body origin, or the nose bridge) at (0, 0, standoff); the points are the shape there."""
+    from f2f_track.geometry.body import facing_pose_and_points
+    from f2f_track.keypoints import NOSE_BRIDGE
+
+    S = _shape_in_its_body_frame()
+    T, P_cam = facing_pose_and_points(S, 0.8, anchor)
+    np.testing.assert_array_equal(T[:3, :3], FACING_ROTATION)
+    np.testing.assert_array_equal(T[3], [0, 0, 0, 1])
+    np.testing.assert_allclose(P_cam, transform_points(T, S), atol=1e-15)
+    anchor_cam = P_cam[NOSE_BRIDGE] if anchor == "nose_bridge" else transform_points(T, np.zeros((1, 3)))[0]
+    np.testing.assert_allclose(anchor_cam, [0, 0, 0.8], atol=1e-15)
+    np.testing.assert_array_equal(facing_body2cam(S, 0.8, anchor), T)
+    if anchor == "centroid":
+        np.testing.assert_array_equal(facing_body2cam(S, 0.8), T)  # the default anchor
+        np.testing.assert_array_equal(facing_pose_and_points(S, 0.8)[0], T)
+
+
+def test_the_nose_bridge_anchor_moves_the_body_by_its_nose():
+    S = _shape_in_its_body_frame()
+    a, b = facing_body2cam(S, 2.0), facing_body2cam(S, 2.0, "nose_bridge")
+    np.testing.assert_allclose(b[:3, 3] - a[:3, 3], -FACING_ROTATION @ S[0], atol=1e-15)
+    assert np.linalg.norm(S[0]) > 0.2
+
+
+@pytest.mark.parametrize("standoff", [0.0, -1.0, np.inf, np.nan])
+def test_a_standoff_must_be_a_positive_finite_distance(standoff):
+    from f2f_track.geometry.body import check_standoff
+
+    with pytest.raises(ValueError, match="positive distance"):
+        check_standoff(standoff)
+    assert check_standoff(0.5) == 0.5 and isinstance(check_standoff(np.float32(2)), float)
+
+
+def test_an_unknown_anchor_is_refused():
+    with pytest.raises(ValueError, match="anchor must be"):
+        facing_body2cam(_shape_in_its_body_frame(), 2.0, "NOSE_BRIDGE")
+
+
+def test_the_cross_product_is_numpys():
+    from f2f_track.geometry.body import cross
+
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=3), rng.normal(size=3)
+    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-15)
+    assert cross(a, b).shape == (3,)

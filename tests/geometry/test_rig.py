@@ -66,3 +66,84 @@ def test_scaled_to_paper_resolution(strong_rig, paper_rig, rng):
 def test_scaled_rejects_bad_factor(strong_rig, factor):
     with pytest.raises(ValueError, match="whole pixels"):
         strong_rig.scaled(factor)
+
+
+def _rot(axis, deg):
+    from f2f_track.geometry.se3 import so3_exp
+
+    a = np.asarray(axis, dtype=float)
+    return so3_exp(np.radians(deg) * a / np.linalg.norm(a))
+
+
+@pytest.mark.parametrize(("R", "T", "match"), [
+    (np.eye(2), [-0.1, 0, 0], "3x3 rotation"),
+    (_rot([0, 1, 0], 50.0), [-0.1, 0, 0], "turned 50.0 deg"),
+    (_rot([1, 0, 0], 60.0), [-0.1, 0, 0], "turned 60.0 deg"),
+    (np.eye(3), [-0.1, 0.1, 0], "vertical baseline"),
+    (np.eye(3), [-0.1, -0.1, 0], "vertical baseline"),
+    (np.eye(3), [-0.5e-3, 0, 0], "not a stereo rig's"),
+    (np.eye(3), [-100.01, 0, 0], "not a stereo rig's"),
+])  # fmt: skip
+def test_extrinsics_that_are_no_stereo_pair_are_refused_saying_why(R, T, match):
+    with pytest.raises(CalibrationError, match=match) as err:
+        StereoRig(CAM, CAM, R, T)
+    assert err.value.field in ("R", "T")
+
+
+def test_a_half_turn_is_refused_even_where_its_trace_rounds_below_minus_one():
+    rng = np.random.default_rng(0)
+    axes = [a / np.linalg.norm(a) for a in rng.normal(size=(50, 3))]
+    R = next(R for R in (_rot(a, 180.0) for a in axes) if (np.trace(R) - 1) / 2 < -1)
+    with pytest.raises(CalibrationError, match="turned 180.0 deg"):
+        StereoRig(CAM, CAM, R, [-0.1, 0, 0])
+
+
+@pytest.mark.parametrize("T", [[-1e-3, 0, 0], [-100.0, 0, 0], [-0.1, 0.0999, 0.05]])
+def test_baselines_at_the_limits_are_a_stereo_pair(T):
+    assert StereoRig(CAM, CAM, np.eye(3), T).baseline_m == pytest.approx(np.linalg.norm(T))
+
+
+def test_extrinsics_are_kept_as_read_only_float_copies_and_t_may_be_a_column():
+    R_in, T_in = np.eye(3, dtype=int), np.array([[-1], [0], [0]]) / 10  # OpenCV gives T as 3x1
+    rig = StereoRig(CAM, CAM, R_in, T_in)
+    assert rig.R.dtype == rig.T.dtype == np.float64 and rig.T.shape == (3,)
+    T_in[0, 0] = -0.5
+    assert rig.T[0] == -0.1 and rig.R is not R_in
+    for a in (rig.R, rig.T):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 0.0
+
+
+def test_rigs_are_equal_only_in_every_parameter():
+    base = StereoRig(CAM, CAM, np.eye(3), [-0.1, 0, 0])
+    other_cam = Camera(CAM.K, [-0.1, 0.02, 0, 0], CAM.size)
+    assert base == StereoRig(CAM, CAM, np.eye(3), [-0.1, 0, 0]) and base != "rig"
+    for rig in (StereoRig(other_cam, CAM, np.eye(3), [-0.1, 0, 0]), StereoRig(CAM, other_cam, np.eye(3), [-0.1, 0, 0]),
+                StereoRig(CAM, CAM, _rot([0, 1, 0], 1.0), [-0.1, 0, 0]), StereoRig(CAM, CAM, np.eye(3), [-0.2, 0, 0])):  # fmt: skip
+        assert base != rig and rig != base
+
+
+def test_the_rectification_check_refuses_what_opencv_did_not_rectify():
+    from f2f_track.geometry.rig import Rectification, _check_rectification
+
+    def rect(P1=None, P2=None, R1=None, f=500.0, b=0.1):
+        P1_ = np.array([[f, 0, 320, 0], [0, f, 240, 0], [0, 0, 1, 0]]) if P1 is None else P1
+        P2_ = np.array([[f, 0, 320, -b * f], [0, f, 240, 0], [0, 0, 1, 0]]) if P2 is None else P2
+        return Rectification(np.eye(3) if R1 is None else R1, np.eye(3), P1_, P2_)
+
+    bad = np.full((3, 4), np.nan)
+    for r in (rect(P1=bad), rect(P2=bad), rect(R1=np.full((3, 3), np.nan))):
+        with pytest.raises(CalibrationError, match="non-finite"):
+            _check_rectification(r, 0.1)
+    for r, b in ((rect(f=0.0), 0.1), (rect(f=-500.0), 0.1), (rect(b=0.1 + 1.1e-6), 0.1), (rect(b=1.5 + 1.6e-6), 1.5),
+                 (rect(b=0.1 - 1.1e-6), 0.1)):  # fmt: skip
+        with pytest.raises(CalibrationError, match="does not rectify"):
+            _check_rectification(r, b)
+    for r, b in ((rect(b=0.1 + 0.9e-6), 0.1), (rect(b=1.5 + 1.4e-6), 1.5), (rect(f=0.5), 0.1)):
+        _check_rectification(r, b)  # within 1e-6 of the baseline (relative above 1 m); any positive focal
+
+
+@pytest.mark.parametrize("factor", [1 / 1200, 1 / 1600])
+def test_scaled_refuses_a_size_whole_on_one_axis_only(strong_rig, factor):
+    with pytest.raises(ValueError, match="whole pixels"):
+        strong_rig.scaled(factor)

@@ -161,3 +161,72 @@ def test_projected_points_triangulate_back_for_any_rig_and_any_vertical_disagree
         assert (triangulate(rig, exact_left, beyond).status == int(PointStatus.EPIPOLAR)).all()
 
     check()
+
+
+def test_a_likelihood_at_the_cutoff_counts_as_detected(paper_rig):
+    from f2f_track.geometry.stereo import triangulate_checked
+
+    left, right = _frame(paper_rig)
+    left[:, 2], right[:, 2] = 0.05, 0.5
+    assert triangulate(paper_rig, left, right).valid.all()  # the paper's cut-off, kept at equality
+    assert triangulate_checked(paper_rig, left, right).valid.all()  # the same default
+    left[0, 2] = 0.0499
+    assert triangulate_checked(paper_rig, left, right).status[0] == PointStatus.BELOW_PCUTOFF
+
+
+def test_the_epipolar_gate_given_is_the_one_applied(paper_rig):
+    left, right = _frame(paper_rig)
+    right[2, 1] += 5.0
+    assert triangulate(paper_rig, left, right).status[2] == PointStatus.OK  # within the default 40 px
+    assert triangulate(paper_rig, left, right, max_epipolar_px=3.0).status[2] == PointStatus.EPIPOLAR
+
+
+def _rectified_pair(rig, uv_left_rect, disparity_px):
+    uvL = np.atleast_2d(uv_left_rect).astype(float)
+    uvR = uvL - np.column_stack([np.atleast_1d(disparity_px), np.zeros(len(uvL))])
+    det = lambda view, uv: np.column_stack([_raw_from_rectified(rig, view, uv), np.ones(len(uv))])  # noqa: E731
+    return det("left", uvL), det("right", uvR)
+
+
+def test_zero_disparity_is_at_infinity_and_a_small_one_is_far_away(paper_rig):
+    """Rectified u_L - u_R = 0 is a point at infinity (refused); 0.5 px is a point f b / 0.5
+    away, triangulated where the depth range allows it."""
+    rect = paper_rig.rectification
+    centre = rect.P1[:2, 2] + (10.0, -20.0)
+    left, right = _rectified_pair(paper_rig, np.tile(centre, (6, 1)), [0.0, 0.5, 0.5, 4.0, 4.0, 4.0])
+    pts = triangulate(paper_rig, left, right, depth_range_m=(0.2, 1e3))
+    assert pts.status[0] == PointStatus.NON_POSITIVE_DISPARITY and pts.valid[1:].all()
+    np.testing.assert_allclose(pts.disparity_px, [0.0, 0.5, 0.5, 4.0, 4.0, 4.0], atol=1e-6)
+    Z_rect = (pts.P_cam @ rect.R1.T)[1, 2]  # depth along the rectified axis
+    assert Z_rect == pytest.approx(rect.f_px * rect.baseline_m / 0.5, rel=1e-9)
+
+
+def test_a_point_beyond_the_depth_range_has_no_coordinates(paper_rig):
+    rect = paper_rig.rectification
+    uv = np.tile(rect.P1[:2, 2], (6, 1))
+    uv[1, 0] = 600.0  # the near point's right view is far to the left
+    disparity = rect.f_px * rect.baseline_m / np.array([40.0, 0.15, 2.0, 2.0, 2.0, 2.0])  # rectified depths
+    left, right = _rectified_pair(paper_rig, uv, disparity)
+    pts = triangulate(paper_rig, left, right)
+    assert pts.status[:2].tolist() == [PointStatus.DEPTH_RANGE] * 2 and pts.valid[2:].all()
+    assert np.isnan(pts.P_cam[:2]).all() and np.isfinite(pts.P_cam[2:]).all()
+
+
+def test_the_rectified_pixels_are_the_rigs_rectified_projection(strong_rig, rng):
+    """uv_rect_left/right are the rectified cameras' projections of the point (P1 R1 X, P2 R2
+    (R X + T)); disparity and epipolar difference are theirs."""
+    rect = strong_rig.rectification
+    P = np.column_stack([rng.uniform(-0.4, 0.4, (6, 2)), rng.uniform(1.0, 3.0, 6)])
+    pts = triangulate(strong_rig, *project_stereo(strong_rig, P))
+
+    def project(Pm, Rr, M):
+        X = Pm @ Rr.T
+        h = np.column_stack([X, np.ones(len(X))]) @ M.T
+        return h[:, :2] / h[:, 2:]
+
+    uvL = project(P, rect.R1, rect.P1)
+    uvR = project(P @ strong_rig.R.T + strong_rig.T, rect.R2, rect.P2 - np.c_[np.zeros((3, 3)), rect.P2[:, 3]])
+    np.testing.assert_allclose(pts.uv_rect_left, uvL, atol=1e-6)
+    np.testing.assert_allclose(pts.uv_rect_right, uvR, atol=1e-6)
+    np.testing.assert_allclose(pts.disparity_px, uvL[:, 0] - uvR[:, 0], atol=1e-6)
+    np.testing.assert_allclose(pts.epipolar_px, uvL[:, 1] - uvR[:, 1], atol=1e-6)

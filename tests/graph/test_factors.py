@@ -222,3 +222,119 @@ def test_motion_whiteners_match_their_covariances(rng):
     slow = Ad @ np.diag([0.05**2] * 3 + [0.04**2] * 3) @ Ad.T + E2
     np.testing.assert_allclose(W.T @ W, np.linalg.inv(cov), rtol=1e-7)
     np.testing.assert_allclose(W_slow.T @ W_slow, np.linalg.inv(slow), rtol=1e-7)
+
+
+def test_ratio_jacobians_at_a_bodys_distances(rng):
+    """Keypoints a few decimetres apart (the torso's distances are all below a metre)."""
+    Li = rng.normal(size=3)
+    Lj = Li + np.array([0.12, -0.2, 0.05])
+    s = np.array([0.52])
+    fun = lambda a, b, c: factors.ratio_error(a, b, c[0], 0.45, 0.05)  # noqa: E731
+    _, *J = fun(Li, Lj, s)
+    for n in range(3):
+        np.testing.assert_allclose(J[n], _numerical(fun, (Li, Lj, s), n), atol=1e-6)
+
+
+def _factor_jacobians(factor, values, sizes):
+    """The Jacobians of a factor's whitened error from GTSAM's linearisation, per key."""
+    A, _ = factor.linearize(values).jacobian()
+    return np.split(A, np.cumsum(sizes)[:-1], axis=1)
+
+
+def _torso_values():
+    values = gtsam.Values()
+    pts = {1: [0.01, -0.3, 0.02], 4: [-0.14, 0.21, -0.03], 5: [0.15, 0.2, 0.04]}
+    for k, p in pts.items():
+        values.insert(landmark(0, k), np.array(p))
+    values.insert(scale(0), np.array([0.47]))
+    return values
+
+
+def test_the_torso_scale_factor_has_the_jacobians_of_its_error():
+    values = _torso_values()
+    keys_ = [landmark(0, 1), landmark(0, 4), landmark(0, 5), scale(0)]
+    f = factors.torso_scale_factor(*keys_, 1.05, 0.03)
+    J = _factor_jacobians(f, values, [3, 3, 3, 1])
+
+    def err(v):
+        return f.unwhitenedError(v)
+
+    for n, k in enumerate(keys_):
+        dim = 1 if k == scale(0) else 3
+        num = np.zeros((1, dim))
+        for j in range(dim):
+            plus, minus = gtsam.Values(values), gtsam.Values(values)
+            d = np.zeros(dim)
+            d[j] = H
+            base = values.atVector(k) if dim == 1 else values.atPoint3(k)
+            plus.update(k, base + d)
+            minus.update(k, base - d)
+            num[0, j] = (err(plus)[0] - err(minus)[0]) / (2 * H)
+        np.testing.assert_allclose(J[n], num, atol=1e-6)
+
+
+def test_each_factor_is_unit_noise_unless_given_a_kernel(rng):
+    """The error of each factor is half its squared residual (unit noise); a ratio factor given
+    a robust kernel uses it (a far residual costs less than its square)."""
+    values = _torso_values()
+    tk = [landmark(0, k) for k in (1, 2, 3, 4, 5)]
+    for k, p in zip((2, 3), ([-0.2, -0.25, 0.0], [0.21, -0.26, 0.01]), strict=True):
+        values.insert(landmark(0, k), np.array(p))
+    r, _ = factors.symmetry_error(*(values.atPoint3(k) for k in tk), 0.1, 0.02)
+    assert factors.symmetry_factor(tk, 0.1, 0.02).error(values) == pytest.approx(0.5 * r @ r)
+    ts = factors.torso_scale_factor(landmark(0, 1), landmark(0, 4), landmark(0, 5), scale(0), 1.05, 0.03)
+    assert ts.error(values) == pytest.approx(0.5 * ts.unwhitenedError(values)[0] ** 2)
+    rf = factors.ratio_factor(landmark(0, 2), landmark(0, 3), scale(0), 2.0, 0.05)
+    e = rf.unwhitenedError(values)[0]
+    assert abs(e) > 10 and rf.error(values) == pytest.approx(0.5 * e**2)
+    huber = noise.robust(noise.isotropic(1, 1.0), "huber", 1.345)
+    robust = factors.ratio_factor(landmark(0, 2), landmark(0, 3), scale(0), 2.0, 0.05, huber)
+    assert robust.error(values) == pytest.approx(1.345 * (abs(e) - 0.5 * 1.345), rel=1e-9)
+
+
+def test_a_linearised_symmetry_factor_needs_a_point_for_each_key():
+    tk = [landmark(0, k) for k in (1, 2, 3, 4, 5)]
+    with pytest.raises(ValueError):
+        factors.symmetry_factor(tk, 0.1, 0.02, at=np.zeros((4, 3)))
+
+
+def test_the_relative_twist_takes_out_the_cameras_motion(rng):
+    Xa = gtsam.Pose3.Expmap(rng.normal(size=6))
+    M = gtsam.Pose3.Expmap(0.1 * rng.normal(size=6))
+    D = gtsam.Pose3.Expmap(0.1 * rng.normal(size=6))
+    np.testing.assert_allclose(factors.relative_twist(Xa, Xa.compose(M), None), gtsam.Pose3.Logmap(M), atol=1e-12)
+    np.testing.assert_allclose(factors.relative_twist(Xa, Xa.compose(D), D), 0.0, atol=1e-12)
+    np.testing.assert_allclose(factors.relative_twist(Xa, Xa.compose(M).compose(D), D), gtsam.Pose3.Logmap(M),
+                               atol=1e-12)  # fmt: skip
+    assert len(factors.second_difference_error(Xa, Xa, Xa, 0.1, 0.1)) == 4  # (r, J0, J1, J2)
+
+
+def test_the_slow_diver_rows_are_the_second_intervals_motion_whitened(rng):
+    """With ``slow_whiten`` the factor holds 12 rows: the second difference, and the second
+    interval's own motion Log(X1^-1 X2 D2^-1) whitened, so its error is half the sum of both
+    squared, exact at the linearisation point and to first order nearby."""
+    V = rng.normal(0, 0.3, 6)
+    X = [gtsam.Pose3.Expmap(rng.normal(size=6))]
+    for dt in (0.07, 0.06):
+        X.append(X[-1].compose(gtsam.Pose3.Expmap(V * dt + rng.normal(0, 0.002, 6))))
+    D2 = gtsam.Pose3.Expmap(0.01 * rng.normal(size=6))
+    W = noise.twist_change_whitener(0.5, 0.3, np.eye(6), 0.07, 0.06)
+    W_slow = np.diag(1.0 / np.array([0.05] * 3 + [0.04] * 3))
+    keys3 = (pose(0), pose(1), pose(2))
+    f = factors.second_difference_factor(keys3, tuple(X), (0.07, 0.06), W, (None, D2), W_slow)
+
+    def exact(poses):
+        r = W @ factors.second_difference_error(*poses, 0.07, 0.06, None, D2)[0]
+        m = W_slow @ factors.relative_twist(poses[1], poses[2], D2)
+        return 0.5 * float(r @ r + m @ m)
+
+    values = gtsam.Values()
+    for k, x in zip(keys3, X, strict=True):
+        values.insert(k, x)
+    assert f.error(values) == pytest.approx(exact(X), rel=1e-9)
+    assert f.linearize(values).rows() == 12
+    moved = [x.retract(rng.normal(0, 0.01, 6)) for x in X]
+    for k, x in zip(keys3, moved, strict=True):
+        values.update(k, x)
+    assert f.error(values) == pytest.approx(exact(moved), rel=0.02)
+    assert abs(f.error(values) - exact(X)) > 10 * abs(f.error(values) - exact(moved))

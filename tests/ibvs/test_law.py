@@ -124,3 +124,60 @@ def test_the_interaction_matrix_is_the_image_motion_of_a_camera_twist(rng):
     P_new = (P - T[:3, 3]) @ T[:3, :3]  # the points in the moved camera's frame
     ds = ((P_new[:, :2] / P_new[:, 2:]) - (P[:, :2] / P[:, 2:])).reshape(-1) / dt
     np.testing.assert_allclose(interaction_matrix(P[:, :2] / P[:, 2:], P[:, 2]) @ v, ds, rtol=1e-4, atol=1e-5)
+
+
+_ARGS = {"xy": np.zeros((6, 2)), "Z": np.full(6, 2.0), "xy_star": np.zeros((6, 2)), "Z_star": np.full(6, 2.0)}
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"xy": np.zeros((6, 3))}, r"^features: expected features \(N, 2\)"),
+    ({"xy": np.zeros(12)}, r"^features: expected"),
+    ({"Z": np.full(5, 2.0)}, r"^features: expected"),
+    ({"xy_star": np.zeros((6, 3))}, r"^setpoint: expected"),
+    ({"Z_star": np.array([2.0, 2, 2, 2, -1, 2])}, r"^setpoint\[4\]: "),
+    ({"xy": np.array([[0.0, 0]] * 5 + [[0.0, np.inf]])}, r"^features\[5\]: "),
+    ({"gain": 0.0}, "gain must be positive"),
+    ({"gain": np.inf}, "gain must be positive"),
+])  # fmt: skip
+def test_bad_features_and_setpoints_are_named_with_their_index(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ibvs_twist(**(_ARGS | kwargs))
+    with pytest.raises(ValueError, match=r"^features"):
+        interaction_matrix(np.zeros((6, 3)), np.ones(6))
+
+
+@pytest.mark.parametrize(("n_axes", "fewest"), [(6, 4), (5, 3), (4, 2), (3, 2), (2, 1), (1, 1)])
+def test_the_fewest_points_that_servo_each_number_of_axes(rng, n_axes, fewest):
+    """Six axes need four points (three leave the pose ambiguous); fewer axes need 2N >= axes."""
+    dof = [True] * n_axes + [False] * (6 - n_axes)
+    for n in (fewest, fewest + 1):
+        xy = rng.uniform(-0.3, 0.3, (n, 2))
+        twist, _, _ = ibvs_twist(xy, np.full(n, 2.0), xy + 0.01, np.full(n, 2.0), dof=dof)
+        assert np.isfinite(twist).all() and not twist[n_axes:].any()
+    with pytest.raises(ValueError, match="too few"):
+        ibvs_twist(np.zeros((fewest - 1, 2)), np.full(fewest - 1, 2.0), np.zeros((fewest - 1, 2)),
+                   np.full(fewest - 1, 2.0), dof=dof)  # fmt: skip
+
+
+def test_the_default_gain_is_a_half_and_dof_may_be_zeros_and_ones(rng):
+    P = np.column_stack([rng.uniform(-0.3, 0.3, (6, 2)), rng.uniform(1.5, 2.5, 6)])
+    xy, Z = _features(P)
+    xy_star = xy + 0.02
+    default, error, L = ibvs_twist(xy, Z, xy_star, Z)
+    np.testing.assert_allclose(default, -0.5 * np.linalg.pinv(L) @ error, atol=1e-12)
+    as_ints = ibvs_twist(xy, Z, xy_star, Z, dof=[1, 1, 1, 0, 1, 0])[0]
+    as_bools = ibvs_twist(xy, Z, xy_star, Z, dof=[True, True, True, False, True, False])[0]
+    np.testing.assert_array_equal(as_ints, as_bools)
+
+
+def test_an_estimates_command_takes_the_gain_and_the_axes(paper_rig):
+    shape = mean_shape()
+    away = transform_points(canonical_body2cam("upright_facing", 3.0), shape)
+    est = per_frame_setpoint(paper_rig, *project_stereo(paper_rig, away), standoff_m=2.0)
+    default = ibvs_command(est, paper_rig.left)
+    np.testing.assert_allclose(ibvs_command(est, paper_rig.left, gain=1.0).twist, 2 * default.twist, atol=1e-12)
+    dof = [True, True, True, False, True, False]
+    masked = ibvs_command(est, paper_rig.left, dof=dof)
+    assert masked.twist[3] == masked.twist[5] == 0.0 and default.twist[3] != 0.0
+    np.testing.assert_array_equal(masked.twist, ibvs_twist(paper_rig.left.undistort(est.features_px), est.depth_m,
+                                                           est.setpoint_norm, est.setpoint_depth_m, dof=dof)[0])  # fmt: skip

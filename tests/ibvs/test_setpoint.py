@@ -62,3 +62,24 @@ def test_the_held_setpoint_keeps_the_turn_and_puts_the_anchor_where_the_facing_o
     np.testing.assert_allclose(held.P_cam, shape @ R.T + held.body2cam[:3, 3], atol=1e-12)
     facing = held_setpoint(shape, FACING_ROTATION, paper_rig.left, 2.0, anchor)  # held facing = the setpoint
     np.testing.assert_allclose(facing.px, setpoint(shape, paper_rig.left, 2.0, anchor).px, atol=1e-9)
+
+
+def test_the_held_setpoint_is_a_rigid_pose_and_holds_close_standoffs(paper_rig):
+    """The held body2cam is 4x4 with a last row (0, 0, 0, 1); a standoff under a metre that keeps
+    the body in front of the camera is accepted; one that puts a keypoint behind it is refused."""
+    from f2f_track import GeometryError
+    from f2f_track.anthropometry import mean_shape
+    from f2f_track.geometry.body import body_frame, invert_transform, transform_points
+    from f2f_track.geometry.se3 import so3_exp
+    from f2f_track.ibvs.setpoint import held_setpoint
+
+    S = mean_shape()
+    S = transform_points(invert_transform(body_frame(S)), S)
+    R = so3_exp([1.4, 0.1, 0.05])  # pitched 80 degrees: the torso along the optical axis
+    sp = held_setpoint(S, R, paper_rig.left, 0.6)
+    assert sp.body2cam.shape == (4, 4)
+    np.testing.assert_array_equal(sp.body2cam[3], [0, 0, 0, 1])
+    np.testing.assert_allclose(sp.body2cam[:3, :3], R, atol=0)
+    assert (sp.depth_m < 1.0).any() and (sp.depth_m > 0).all()
+    with pytest.raises(GeometryError, match="behind the camera"):
+        held_setpoint(S, R, paper_rig.left, 0.3)  # the facing body would fit at 0.3 m

@@ -6,12 +6,14 @@ to 1e-9 m (f2f_track.io.log); frames in KEYPOINTS order with null for a missing 
 
 import dataclasses
 import json
+import os
 
 import numpy as np
 import pytest
 
 from f2f_track.errors import CalibrationError, LogFormatError
 from f2f_track.io.log import Log, LogWriter, read_log, rig_from_dict, rig_to_dict, write_log
+from f2f_track.keypoints import KEYPOINTS
 from f2f_track.sim.detector import DetectorModel
 from f2f_track.sim.scenarios import SCENARIOS, make_scenario
 
@@ -229,3 +231,161 @@ def test_a_damaged_line_anywhere_is_refused_with_its_line_named(log_path, where,
     log_path.write_text("\n".join(lines) + "\n")
     with pytest.raises(LogFormatError, match=rf"dive.jsonl:{expect} \(frame \d+\): "):
         read_log(log_path)
+
+
+def _estimate(rng, t_s: float, ambiguous: bool):
+    """An estimate of random values in every field (a covariance that is no diagonal, flags)."""
+    from f2f_track.estimate import Estimate
+    from f2f_track.geometry.se3 import exp_twist
+
+    A = rng.normal(size=(6, 6))
+    return Estimate(t_s=t_s, status="tracking" if not ambiguous else "coasting",
+                    body2cam=exp_twist(rng.normal(size=6)), shape_body=rng.normal(size=(6, 3)),
+                    setpoint_px=rng.uniform(0, 640, (6, 2)), setpoint_norm=rng.normal(size=(6, 2)),
+                    setpoint_depth_m=rng.uniform(1, 3, 6), features_px=rng.uniform(0, 640, (6, 2)),
+                    depth_m=rng.uniform(1, 3, 6), covariance=A @ A.T, flags=("swap:left:shoulders",) * ambiguous,
+                    orientation_ambiguous=ambiguous)  # fmt: skip
+
+
+def test_logged_estimates_and_commands_read_back_as_written(tmp_path, scenario, rng):
+    """Every field of an estimate and of its IBVS step, a frame without an estimate (null), one
+    without a command, and one that is orientation-ambiguous with a flag."""
+    from f2f_track.ibvs.law import IBVSCommand
+
+    log = scenario.to_log({})
+    n = len(log)
+    ests = [None if j == 1 else _estimate(rng, float(log.t_s[j]), ambiguous=j % 2 == 0) for j in range(n)]
+    cmds = [None if j in (1, 2) else IBVSCommand(rng.normal(size=6), rng.normal(size=12), None) for j in range(n)]
+    path = tmp_path / "tracked.jsonl"
+    write_log(path, dataclasses.replace(log, estimates=tuple(ests), commands=tuple(cmds)))
+    back = read_log(path)
+    assert back.estimates[1] is None and back.commands[1] is None and back.commands[2] is None
+    for j in (0, 2, 3):
+        got, want = back.estimates[j], ests[j]
+        assert (got.status, got.flags, got.orientation_ambiguous, got.t_s) == (
+            want.status, want.flags, want.orientation_ambiguous, want.t_s)
+        assert got.orientation_ambiguous is (j % 2 == 0)
+        for k in ("body2cam", "shape_body", "setpoint_px", "setpoint_norm", "setpoint_depth_m", "features_px",
+                  "depth_m"):  # fmt: skip
+            np.testing.assert_allclose(getattr(got, k), getattr(want, k), rtol=0, atol=5.001e-10, err_msg=k)
+        np.testing.assert_array_equal(got.covariance, want.covariance)  # written exactly
+    for j in (0, 3):
+        np.testing.assert_allclose(back.commands[j].twist, cmds[j].twist, rtol=0, atol=5.001e-10)
+        np.testing.assert_allclose(back.commands[j].error, cmds[j].error, rtol=0, atol=5.001e-10)
+    # read back, written again: the same file
+    again = tmp_path / "again.jsonl"
+    write_log(again, back)
+    assert again.read_text() == path.read_text()
+
+
+def test_a_logged_estimate_without_covariance_flags_or_ibvs_reads_with_their_defaults(log_path):
+    lines = _lines(log_path)
+    bare = {k: v for k, v in _est_record().items() if k not in ("flags", "orientation_ambiguous")}
+    bare |= {"ibvs": None}
+    for n in range(2, len(lines) + 1):
+        _edit(log_path, n, lambda s: json.dumps({**json.loads(s), "estimate": bare}))
+    log = read_log(log_path)
+    est = log.estimates[0]
+    assert est.covariance is None and est.flags == () and est.orientation_ambiguous is False
+    assert log.commands == (None,) * len(log)
+
+
+def test_an_estimate_that_is_not_finite_is_not_written(tmp_path, rng):
+    est = _estimate(rng, 0.0, ambiguous=False)
+    bad = dataclasses.replace(est, depth_m=np.array([2.0, np.nan, 2, 2, 2, 2]))
+    with pytest.raises(LogFormatError, match="not finite"), LogWriter(tmp_path / "x.jsonl") as w:
+        w.write(0.0, np.zeros((6, 3)), np.zeros((6, 3)), estimate=bad)
+    assert not (tmp_path / "x.jsonl").exists()
+
+
+def test_crlf_line_ends_blank_lines_and_likelihoods_of_exactly_0_and_1_read(log_path):
+    plain = read_log(log_path)
+    lines = _lines(log_path)
+    rec = json.loads(lines[1])
+    rec["left"][0][2], rec["right"][1][2] = 0.0, 1.0
+    lines[1] = json.dumps(rec)
+    lines.insert(3, "")  # a blank line between frames is skipped, not the end of the log
+    log_path.write_bytes(("\r\n".join(lines) + "\r\n").encode())
+    log = read_log(log_path)
+    assert len(log) == len(plain) and log.left[0, 0, 2] == 0.0 and log.right[0, 1, 2] == 1.0
+    np.testing.assert_array_equal(log.t_s, plain.t_s)
+    assert log.source == str(log_path)
+
+
+def test_a_repeated_timestamp_is_refused_even_with_the_frame_counter_right(log_path):
+    _edit(log_path, 3, lambda s: json.dumps({**json.loads(s), "t_s": json.loads(_lines(log_path)[1])["t_s"]}))
+    with pytest.raises(LogFormatError, match=r"dive.jsonl:3 \(frame 1\): timestamp .* does not increase"):
+        read_log(log_path)
+
+
+def test_a_log_of_only_its_header_has_no_frames(tmp_path, paper_rig):
+    path = tmp_path / "empty.jsonl"
+    with LogWriter(path, paper_rig):
+        pass
+    log = read_log(path)
+    assert len(log) == 0 and log.left.shape == log.right.shape == (0, 6, 3) and log.rig == paper_rig
+    assert log.images is None and log.body2cam is None and log.estimates is None
+
+
+def test_the_message_names_the_truth_field_and_what_is_in_some_frames_only(log_path):
+    _edit(log_path, 4, lambda s: json.dumps({**json.loads(s), "truth": {**json.loads(s)["truth"],
+                                                                         "shape_body": [[0.0] * 3] * 5}}))  # fmt: skip
+    with pytest.raises(LogFormatError, match=r"dive.jsonl:4 \(frame 2\): truth.shape_body: expected shape"):
+        read_log(log_path)
+    _edit(log_path, 4, lambda s: json.dumps({k: v for k, v in json.loads(s).items() if k != "truth"}
+                                            | {"images": {"left": "a.png", "right": "b.png"}}))  # fmt: skip
+    with pytest.raises(LogFormatError, match=r"images in 1 of \d+ frames"):
+        read_log(log_path)
+
+
+def test_a_null_row_is_a_missing_detection_only_in_detections(log_path):
+    _edit(log_path, 2, lambda s: json.dumps({**json.loads(s), "truth": {**json.loads(s)["truth"],
+                                                                         "body2cam": [None] + np.eye(4)[1:].tolist()}}))  # fmt: skip
+    with pytest.raises(LogFormatError, match="truth.body2cam: expected numbers"):
+        read_log(log_path)
+
+
+def test_a_rig_without_a_model_is_radial_tangential_and_errors_name_the_log(paper_rig, fisheye_rig, tmp_path):
+    d = rig_to_dict(paper_rig)
+    for cam in ("left", "right"):
+        del d[cam]["model"]
+    assert rig_from_dict(d) == paper_rig
+    header = {"format": "f2f_track-log", "version": 1, "keypoints": list(KEYPOINTS), "rig": rig_to_dict(fisheye_rig)}
+    header["rig"]["T"] = [0.0, 0.0, 0.0]
+    path = tmp_path / "rigged.jsonl"
+    path.write_text(json.dumps(header) + "\n")
+    with pytest.raises(CalibrationError) as err:
+        read_log(path)
+    assert err.value.source == str(path) and err.value.field == "rig.T"
+
+
+SITE = "Plongée à Anse-Bertrand, 10 m"
+
+
+def test_a_utf8_log_reads_whatever_the_locale(tmp_path):
+    """A log is UTF-8 whatever the machine's locale: one edited by hand with non-ASCII text
+    (our writer escapes it) reads on a C-locale robot computer too."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "l.jsonl"
+    with LogWriter(path, meta={"site": SITE}) as w:
+        w.write(0.0, np.zeros((6, 3)), np.zeros((6, 3)))
+    lines = _lines(path)
+    lines[0] = json.dumps(json.loads(lines[0]), ensure_ascii=False)
+    path.write_bytes(("\n".join(lines) + "\n").encode("utf-8"))
+    assert "Plongée".encode() in path.read_bytes()
+    code = ("import sys\nfrom f2f_track.io.log import read_log\n"
+            f"print(read_log(sys.argv[1]).meta['site'] == {SITE!r})").encode("ascii", "backslashreplace").decode()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "PYTHONUTF8"))}
+    env |= {"LC_ALL": "C", "PYTHONCOERCECLOCALE": "0", "PYTHONUTF8": "0"}
+    out = subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "True", out.stderr[-400:]
+
+
+def test_the_true_setpoint_takes_its_anchor(log_path, paper_rig, scenario):
+    log = read_log(log_path)
+    centroid = log.true_setpoint_px(paper_rig, 2.0)
+    nose = log.true_setpoint_px(paper_rig, 2.0, "nose_bridge")
+    assert np.abs(nose - centroid).max() > 5.0
+    np.testing.assert_allclose(nose, scenario.true_setpoint_px(2.0, "nose_bridge"), atol=1e-6)

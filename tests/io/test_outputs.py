@@ -200,3 +200,75 @@ def test_ctrl_c_inside_an_atomic_write_leaves_the_previous_file_and_nothing_else
         atomic_text(path, '{"new": 2, "padding": "' + "x" * 1000 + '"}')
     monkeypatch.undo()
     assert path.read_text() == '{"old": 1}' and _leftovers(tmp_path) == []
+
+
+def test_an_image_is_written_whole_in_the_format_its_name_says(tmp_path):
+    import cv2
+
+    from f2f_track.io.outputs import atomic_image
+
+    image = (np.arange(48 * 64 * 3) % 251).astype(np.uint8).reshape(48, 64, 3)
+    atomic_image(tmp_path / "frame.png", image)
+    np.testing.assert_array_equal(cv2.imread(str(tmp_path / "frame.png")), image)
+    assert (tmp_path / "frame.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(OutputError, match="could not write"):
+        atomic_image(tmp_path / "frame.png", np.zeros((0, 0, 3), np.uint8))  # nothing to encode
+    with pytest.raises(OutputError, match="could not write"):
+        atomic_image(tmp_path / "frame.xyz", image)  # no such format
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png"]  # the old image, nothing else
+    np.testing.assert_array_equal(cv2.imread(str(tmp_path / "frame.png")), image)
+
+
+def test_text_is_utf8_whatever_the_locale(tmp_path):
+    import subprocess
+    import sys
+
+    path = tmp_path / "note.txt"
+    code = ("import sys\nfrom f2f_track.io.outputs import atomic_text\n"
+            "atomic_text(sys.argv[1], 'Plong\\u00e9e \\u00e0 10 m')")  # fmt: skip
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "PYTHONUTF8"))}
+    env |= {"LC_ALL": "C", "PYTHONCOERCECLOCALE": "0", "PYTHONUTF8": "0"}
+    out = subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-400:]
+    assert path.read_bytes() == "Plongée à 10 m".encode()
+
+
+def test_discarding_twice_or_after_the_file_went_is_quiet(tmp_path):
+    from f2f_track.io.outputs import AtomicTarget
+
+    target = AtomicTarget(tmp_path / "x.txt")
+    target.tmp.write_text("partial")
+    target.discard()
+    target.discard()  # nothing left to remove: not an error
+    assert not any(tmp_path.iterdir())
+
+
+def test_an_output_hard_linked_to_an_input_is_the_input(tmp_path):
+    inp = tmp_path / "dive.jsonl"
+    inp.write_text("{}\n")
+    link = tmp_path / "other_name.jsonl"
+    os.link(inp, link)
+    with pytest.raises(OutputError, match="is also an input"):
+        check_outputs([link], [inp], force=True)
+    with pytest.raises(OutputError, match="is also an input"):
+        check_outputs([tmp_path / "sub" / ".." / "dive.jsonl"], [inp], force=True)
+
+
+def test_outputs_beside_missing_or_other_inputs_are_fine_and_none_is_skipped(tmp_path):
+    out, inp = tmp_path / "out.jsonl", tmp_path / "in.jsonl"
+    out.write_text("old\n")
+    inp.write_text("{}\n")
+    check_outputs([out], [tmp_path / "missing.jsonl", inp, None], force=True)  # an existing output, forced
+    check_outputs([tmp_path / "new.jsonl"], [inp])
+    with pytest.raises(OutputError, match="exists; pass --force"):
+        check_outputs([None, out], [inp])  # a None output is skipped, the next still checked
+
+
+def test_files_already_in_an_output_folder_need_force(tmp_path):
+    from f2f_track.io.outputs import check_output_folder
+
+    (tmp_path / "table.csv").write_text("a\n")
+    with pytest.raises(OutputError, match="exists; pass --force"):
+        check_output_folder(tmp_path, ["table.csv"])
+    check_output_folder(tmp_path, ["table.csv"], force=True)
+    check_output_folder(tmp_path, ["new.csv"])
