@@ -68,3 +68,48 @@ def test_a_real_jump_is_confirmed_by_the_next_frame_and_restarts():
     assert out[3].restart and not out[4].restart and gate.restarts == 1
     back = [gate.check(t, GOOD, GOOD) for t in (3.0, 3.0667)]  # a clock reset backwards
     assert back[0] is None and back[1].restart and gate.restarts == 2
+
+
+def test_each_rejection_is_logged_with_the_offending_value(caplog):
+    import logging
+
+    caplog.set_level(logging.WARNING, logger="f2f_track")
+    gate = FrameGate()
+    good = np.full((6, 3), 0.5)
+    bad_right = good.copy()
+    bad_right[4, 1] = np.inf
+    gate.check(0.0, good, good)
+    gate.check("soon", good, good)
+    gate.check(2e12, good, good)
+    gate.check(0.001, good, good)
+    gate.check(500.0, good, good)
+    gate.check(0.2, good, bad_right)
+    logged = [r.getMessage() for r in caplog.records]
+    assert logged == [
+        "frame rejected (timestamp not finite): t_s = 'soon'",
+        "frame rejected (timestamp out of range): t_s = 2e+12 s (more than 1e+11 s)",
+        "frame rejected (timestamp too close): t_s = 0.001 only 0.001 s after 0.0",
+        "frame rejected (timestamp jump): t_s = 500.0 after 0.0; kept if the next frame follows it",
+        logged[4],
+    ]
+    assert logged[4].startswith("frame rejected (bad detections): t_s = 0.2: right[4, 1]")
+
+
+def test_the_interval_limits_are_inclusive_and_a_minute_is_the_default_jump():
+    good = np.zeros((6, 3))
+    gate = FrameGate(min_interval_s=0.25, max_jump_s=4.0)
+    assert gate.check(0.0, good, good) is not None
+    assert gate.check(0.25, good, good) is not None  # exactly min_interval_s later
+    assert gate.check(4.25, good, good) is not None  # exactly max_jump_s later
+    default = FrameGate()
+    default.check(0.0, good, good)
+    assert default.check(60.5, good, good) is None and default.rejected["timestamp jump"] == 1
+    assert FrameGate(min_interval_s=0.0).check(0.0, good, good).restart is False
+
+
+def test_the_gate_settings_are_checked():
+    import pytest
+
+    for lo, hi in ((0.1, 0.1), (-0.1, 1.0), (2.0, 1.0)):
+        with pytest.raises(ValueError, match="min_interval_s < max_jump_s"):
+            FrameGate(lo, hi)

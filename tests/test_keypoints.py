@@ -88,3 +88,32 @@ def test_mapping_errors_name_the_part():
         BodypartMap({"nose": "tail"}, names=COCO17_NAMES)
     with pytest.raises(KeypointError, match=r"expected shape \(17, 3\)"):
         COCO17_MAP.apply(np.zeros((6, 3)))
+
+
+def test_a_likelihood_at_the_cutoff_is_detected_and_errors_name_the_array():
+    det = np.column_stack([np.zeros((6, 2)), np.full(6, 0.05)])
+    assert detected_mask(det, 0.05).all()
+    bad = det.copy()
+    bad[3, 2] = 1.5
+    with pytest.raises(KeypointError, match=r"^detections\[3, 2\]"):
+        check_detections(bad)
+
+
+def test_a_part_may_feed_several_keypoints_by_list_or_tuple_and_nothing_else():
+    names = ["a", "b", "c"]
+    for targets in (["left_shoulder", "neck"], ("left_shoulder", "neck")):
+        m = BodypartMap({"a": targets, "b": "right_shoulder"}, names=names)
+        out = m.apply([[10, 20, 0.9], [30, 40, 0.8], [0, 0, 1.0]])
+        assert out[KEYPOINTS.index("left_shoulder")].tolist() == [10.0, 20.0, 0.9]
+        assert out[KEYPOINTS.index("neck")].tolist() == [10.0, 20.0, 0.9]
+    for targets in (5, [1, 2], {"neck"}, ["neck", 3]):
+        with pytest.raises(KeypointError, match="expected a keypoint name or a list"):
+            BodypartMap({"a": targets}, names=names)
+
+
+def test_mapped_detections_are_checked_and_named_as_mapped():
+    m = BodypartMap({"a": "neck"}, names=["a"])
+    with pytest.raises(KeypointError, match=r"^mapped\[1, 2\]"):
+        m.apply([[1, 2, 1.5]])
+    out = m.apply([[1, 2, 1]])  # integers, as some detectors give them
+    assert out.dtype == np.float64 and np.isnan(out[0]).all() and out[1].tolist() == [1.0, 2.0, 1.0]

@@ -38,3 +38,21 @@ def test_a_dumped_document_reads_back(tmp_path):
     doc = Doc.read(path)
     np.testing.assert_array_equal(doc.array("a"), [1.5, 2.0])
     assert doc.sub("b").string("c") == "d"
+
+
+def test_a_dumped_document_keeps_its_key_order_and_writes_rows_inline(tmp_path):
+    """Calibration files are read by people too: the fields in the order given (camera_name
+    before the matrices), and each row of numbers on one line."""
+    path = tmp_path / "out.yaml"
+    dump({"zeta": 1, "alpha": {"rows": 2, "data": [1.0, 0.5, 0.25]}}, path)
+    text = path.read_text()
+    assert text.index("zeta") < text.index("alpha") < text.index("rows") < text.index("data")
+    assert "data: [1.0, 0.5, 0.25]" in text
+
+
+def test_malformed_yaml_is_named_with_its_file(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("a: [1, 2\nb: :\n")
+    with pytest.raises(CalibrationError) as err:
+        Doc.read(path)
+    assert err.value.source == str(path) and "not valid YAML" in str(err.value)

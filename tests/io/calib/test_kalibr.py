@@ -69,3 +69,30 @@ def test_a_kalibr_file_with_a_header_or_a_comment_still_loads(tmp_path, prefix):
     path = tmp_path / "camchain.yaml"
     path.write_text(prefix + KAL)
     assert load_rig(path) == load_rig(CALIB / "paper_640x480.kalibr.yaml")
+
+
+@pytest.mark.parametrize(("edit", "field", "match"), [
+    (lambda d: d["cam1"].__setitem__("resolution", [640, 480, 3]), "cam1.resolution", r"expected .*2"),
+    (lambda d: d["cam1"].__setitem__("T_cn_cnm1", [[1, 0, 0, -0.1], [0, 1, 0, 0], [0, 0, 1, 0]]), "cam1.T_cn_cnm1",
+     r"expected .*4, 4"),
+    (lambda d: d["cam0"].__setitem__("intrinsics", [-464.0, 465.0, 320.0, 240.0]), "cam0.intrinsics", "positive"),
+    (lambda d: d["cam0"].__setitem__("resolution", [0, 480]), "cam0.resolution", "whole pixels"),
+])  # fmt: skip
+def test_each_bad_camchain_value_is_named_with_its_path(tmp_path, edit, field, match):
+    path = edit_yaml(tmp_path, "paper_640x480.kalibr.yaml", edit)
+    with pytest.raises(CalibrationError, match=match) as info:
+        load_rig(path)
+    assert info.value.field == field and info.value.source == str(path)
+
+
+def test_a_saved_camchain_is_kalibrs_layout(tmp_path, paper_rig):
+    import yaml
+
+    from f2f_track.io import save_rig
+
+    path = tmp_path / "camchain.yaml"
+    save_rig(paper_rig, path, "kalibr")
+    doc = yaml.safe_load(path.read_text())
+    assert doc["cam0"]["cam_overlaps"] == [1] and doc["cam1"]["cam_overlaps"] == [0]
+    np.testing.assert_allclose(doc["cam1"]["T_cn_cnm1"], paper_rig.camL2camR, atol=0)
+    assert list(doc["cam1"])[0] == "T_cn_cnm1"  # Kalibr writes the transform first

@@ -119,3 +119,41 @@ def test_each_bad_file_is_a_calibration_error_naming_file_and_field(tmp_path, te
     with pytest.raises(CalibrationError, match=match) as info:
         load_rig(path)
     assert "bad.yaml" in str(info.value) and time.perf_counter() - t0 < 1.0
+
+
+def test_an_xml_filestorage_is_recognised_with_or_without_its_declaration(tmp_path, paper_rig):
+    """Recognised as OpenCV's, so what OpenCV says about it is the error (it reads XML only from
+    a declaration at the very start)."""
+    from f2f_track.io import save_rig
+
+    save_rig(paper_rig, tmp_path / "rig.xml")
+    text = (tmp_path / "rig.xml").read_text()
+    assert text.startswith("<?xml")
+    bare = tmp_path / "bare.xml"
+    bare.write_text(text.split("?>", 1)[1].lstrip())  # no declaration
+    assert bare.read_text().startswith("<opencv_storage>")
+    assert detect_format(bare) == "opencv"
+    with pytest.raises(CalibrationError, match="OpenCV cannot parse it") as err:  # OpenCV needs the declaration
+        load_rig(bare)
+    assert err.value.source == str(bare)
+    padded = tmp_path / "padded.xml"
+    padded.write_text("\n \n" + text)  # blank lines before the declaration
+    assert detect_format(padded) == "opencv"
+    with pytest.raises(CalibrationError, match="OpenCV cannot parse it"):  # OpenCV reads it as YAML
+        load_rig(padded)
+
+
+def test_a_filestorage_yaml_without_its_header_is_recognised_by_its_matrices(tmp_path, paper_rig):
+    from f2f_track.io import save_rig
+
+    save_rig(paper_rig, tmp_path / "rig.yaml")
+    text = (tmp_path / "rig.yaml").read_text()
+    headless = tmp_path / "headless.yaml"
+    headless.write_text(text.split("\n", 1)[1])
+    assert not headless.read_text().startswith("%YAML") and "!!opencv-matrix" in headless.read_text()
+    assert detect_format(headless) == "opencv"
+
+
+def test_a_camchain_takes_no_second_file(tmp_path):
+    with pytest.raises(CalibrationError, match="Kalibr camchain holds both cameras"):
+        load_rig(CALIB / "paper_640x480.kalibr.yaml", CALIB / "paper_640x480.kalibr.yaml")
